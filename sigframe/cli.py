@@ -1,0 +1,173 @@
+"""The ``sigframe`` command line.
+
+User errors (bad files, configs, plugin names) print one line per problem on
+stderr, prefixed ``sigframe: error:``, and exit with status 2; no traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import sys
+from pathlib import Path
+
+import click
+from rich.console import Console
+from rich.table import Table
+
+from . import __version__
+from .config import ComponentSpec, load_config, resolve_config
+from .errors import SigframeError
+from .registry import Kind, default_registry
+
+log = logging.getLogger("sigframe")
+
+
+class _Group(click.Group):
+    """Turns SigframeError into a clean one-line message and exit status."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except SigframeError as err:
+            for line in str(err).splitlines() or [type(err).__name__]:
+                click.echo(f"sigframe: error: {line}", err=True)
+            ctx.exit(err.exit_code)
+
+
+@click.group(cls=_Group)
+@click.version_option(__version__, prog_name="sigframe")
+@click.option("-v", "--verbose", count=True, help="-v: info logs, -vv: debug logs")
+def main(verbose: int) -> None:
+    """Signage-aware exploration with venue maps (Chen et al., RA-L 2025)."""
+    level = logging.WARNING - 10 * min(verbose, 2)
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+
+
+# ---------------------------------------------------------------- plugins
+
+
+@main.command("plugins")
+@click.option("--kind", type=click.Choice([k.value for k in Kind]), help="only this kind")
+@click.option("--json", "as_json", is_flag=True, help="machine-readable output")
+def plugins_cmd(kind: str | None, as_json: bool) -> None:
+    """List every registered component by kind, with its params and defaults."""
+    registry = default_registry()
+    infos = [i for i in registry if kind is None or i.kind.value == kind]
+    if as_json:
+        doc = {
+            "components": [i.as_dict() for i in infos],
+            "load_failures": [{"plugin": f.plugin, "error": f.error} for f in registry.load_failures],
+        }
+        click.echo(json.dumps(doc, ensure_ascii=False, indent=2))
+        return
+    console = Console(highlight=False)
+    for k in Kind:
+        rows = [i for i in infos if i.kind is k]
+        if not rows:
+            continue
+        table = Table(title=f"{k.value}", title_justify="left", show_lines=True)
+        table.add_column("name", style="bold")
+        table.add_column("implements")
+        table.add_column("params (default)")
+        table.add_column("plugin", style="dim")
+        for info in rows:
+            params = "\n".join(
+                f"{p['name']}: {p['type']} = {'<required>' if p['required'] else json.dumps(p['default'], ensure_ascii=False)}"
+                for p in info.params_schema()
+            )
+            table.add_row(info.name, info.summary, params or "-", info.plugin)
+        console.print(table)
+    if not infos:
+        console.print(f"no {kind or ''} components registered".replace("  ", " "))
+    for failure in registry.load_failures:
+        console.print(f"[red]plugin {failure.plugin} failed to load:[/red] {failure.error}")
+
+
+# ---------------------------------------------------------------- validate
+
+
+@main.command("validate")
+@click.argument("config", type=click.Path(path_type=Path))
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="dotted override")
+@click.option("--print", "show", is_flag=True, help="print the resolved config")
+def validate_cmd(config: Path, overrides: tuple[str, ...], show: bool) -> None:
+    """Check CONFIG against the registered plugins; non-zero exit with the reasons if bad."""
+    cfg = load_config(config, overrides)
+    if show:
+        click.echo(cfg.to_yaml(), nl=False)
+    stages = ", ".join(f"{k.value}={c.info.name}" for k, c in cfg.components.items())
+    click.echo(f"{config}: ok ({stages or 'no stages'}; seed={cfg.run.seed})", err=show)
+
+
+# ---------------------------------------------------------------- venue
+
+
+@main.group("venue")
+def venue_grp() -> None:
+    """Venue maps: read names and positions, build the topological graph and route."""
+
+
+_SUFFIX_READER = {".json": "json", ".geojson": "osm-indoor"}
+
+
+@venue_grp.command("parse")
+@click.argument("source", type=click.Path(path_type=Path))
+@click.option("--out", "out", required=True, type=click.Path(path_type=Path),
+              help="venue JSON to write; a PNG of graph and route is written beside it")
+@click.option("--reader", default=None, help="venue reader plugin (default: by file suffix; image otherwise)")
+@click.option("--level", default=None, help="OSM level (osm-indoor reader)")
+@click.option("--route", "route_name", default="tsp", show_default=True, help="route plugin")
+@click.option("--gamma-map", type=float, default=None, help="edge threshold (venue-map units; default Table I: 150)")
+@click.option("--start", default=None, help="route start landmark (id or name)")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="reader/route params, e.g. --set venue.params.min_score=0.8")
+def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | None, route_name: str,
+                    gamma_map: float | None, start: str | None, seed: int, overrides: tuple[str, ...]) -> None:
+    """Read a venue map (image, venue JSON or OSM indoor GeoJSON) into OUT (JSON + PNG)."""
+    from .config import apply_overrides
+    from .venue.draw import draw_venue
+
+    reader = reader or _SUFFIX_READER.get(source.suffix.lower(), "image")
+    venue_params: dict = {"path": str(source)}
+    if level is not None:
+        venue_params["level"] = level
+    route_params: dict = {}
+    if gamma_map is not None:
+        route_params["gamma_map"] = gamma_map
+    data = {
+        "venue": ComponentSpec(name=reader, params=venue_params).model_dump(),
+        "route": ComponentSpec(name=route_name, params=route_params).model_dump(),
+        "run": {"seed": seed},
+    }
+    data = apply_overrides(data, overrides)
+    cfg = resolve_config(data, source="command line")
+    venue = cfg.component(Kind.VENUE).build().read()
+    route = cfg.component(Kind.ROUTE).build().plan(venue, start=start, seed=cfg.run.seed)
+    out = out if out.suffix.lower() == ".json" else out / "venue.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    topology = {
+        "route_plugin": route_name,
+        "params": cfg.component(Kind.ROUTE).params.model_dump(mode="json"),
+        "edges": [
+            {"a": a, "b": b, "distance": round(d["weight"], 3), "joined": d["joined"]}
+            for a, b, d in route.graph.edges(data=True)
+        ],
+        "route": list(route.order),
+        "route_names": [route.graph.nodes[n]["name"] for n in route.order],
+        "route_length": round(route.length, 3),
+    }
+    venue.write_json(out, extra={"topology": topology})
+    png = draw_venue(venue, route, out.with_suffix(".png"))
+    click.echo(f"{len(venue.landmarks)} landmarks: {', '.join(venue.names)}")
+    click.echo(f"route: {' -> '.join(topology['route_names'])}")
+    click.echo(f"wrote {out} and {png}")
+
+
+def run() -> None:  # pragma: no cover - console entry for `python -m sigframe`
+    main(prog_name="sigframe")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(run())

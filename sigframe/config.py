@@ -1,0 +1,282 @@
+"""Pipeline configs: YAML in, validated typed objects out.
+
+A config has one section per stage, each ``{name: ..., params: {...}}``, plus a
+``run`` section::
+
+    venue:   {name: image, params: {path: examples/venues/scene2.png}}
+    route:   {name: tsp, params: {gamma_map: 150}}
+    run:     {seed: 0, max_sim_time_s: 600}
+
+Each section's ``params`` are validated against the ``Params`` model of the
+plugin it names (extra keys forbidden). ``--set dotted.key=value`` overrides go
+into the same tree before validation. Every error names the file, the YAML line
+where there is one, the dotted path and the reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
+
+from .errors import ConfigError
+from .registry import ComponentInfo, ComponentRegistry, Kind, Params, default_registry
+
+
+class ComponentSpec(BaseModel):
+    """One stage's choice: the plugin's registered name and its params."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = Field(min_length=1)
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class RunSection(BaseModel):
+    """Episode-level settings shared by every stage."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    seed: int = Field(0, description="seed of every random choice of the episode")
+    max_sim_time_s: float = Field(
+        600.0, gt=0, description="the episode stops at this simulated time (s)"
+    )
+    out_dir: Path | None = Field(None, description="where outputs go (the CLI's --out wins)")
+
+
+PipelineConfigModel: type[BaseModel] = create_model(  # one optional section per Kind
+    "PipelineConfigModel",
+    __config__=ConfigDict(extra="forbid"),
+    run=(RunSection, Field(default_factory=RunSection)),
+    **{kind.value: (ComponentSpec | None, None) for kind in Kind},
+)
+
+
+@dataclass(frozen=True)
+class ResolvedComponent:
+    """A config section bound to its registered class and validated params."""
+
+    info: ComponentInfo
+    params: Params
+
+    def build(self, *args: Any, **kwargs: Any) -> Any:
+        """Instantiate the component (nerfstudio-style: the config builds its target)."""
+        return self.info.cls(self.params, *args, **kwargs)
+
+
+@dataclass(frozen=True)
+class PipelineConfig:
+    """A validated config: the components chosen for each present stage and ``run``."""
+
+    source: str
+    data: dict[str, Any]  # the tree after overrides, as validated
+    components: Mapping[Kind, ResolvedComponent]
+    run: RunSection
+
+    def component(self, kind: Kind | str) -> ResolvedComponent:
+        kind = Kind(kind)
+        try:
+            return self.components[kind]
+        except KeyError:
+            raise ConfigError(
+                f"{self.source}: {kind.value}: section missing; this command needs a "
+                f"'{kind.value}: {{name: ..., params: {{...}}}}' section"
+            ) from None
+
+    def to_yaml(self) -> str:
+        """The fully resolved config (defaults filled in), for reproducible outputs."""
+        out: dict[str, Any] = {}
+        for kind, comp in self.components.items():
+            out[kind.value] = {"name": comp.info.name, "params": comp.params.model_dump(mode="json")}
+        out["run"] = self.run.model_dump(mode="json")
+        return yaml.safe_dump(out, sort_keys=False, allow_unicode=True)
+
+
+# ---------------------------------------------------------------- loading
+
+Locations = dict[tuple[str, ...], str]  # dotted path -> "file:line" or "--set ..."
+
+
+def read_yaml(path: str | Path) -> tuple[dict[str, Any], Locations]:
+    """Read a YAML mapping and the source line of every key in it."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such config file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read config: {err}") from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise ConfigError(f"{where}: malformed YAML: {problem}") from None
+    if data is None:
+        raise ConfigError(f"{path}: config is empty")
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: config must be a mapping of sections, got {type(data).__name__}")
+    locations: Locations = {}
+    _collect_locations(node, (), str(path), locations)
+    return data, locations
+
+
+def _collect_locations(node: yaml.Node, prefix: tuple[str, ...], src: str, out: Locations) -> None:
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key = prefix + (str(key_node.value),)
+            out[key] = f"{src}:{key_node.start_mark.line + 1}"
+            _collect_locations(value_node, key, src, out)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            key = prefix + (str(i),)
+            out[key] = f"{src}:{item.start_mark.line + 1}"
+            _collect_locations(item, key, src, out)
+
+
+def apply_overrides(
+    data: dict[str, Any], overrides: Iterable[str], locations: Locations | None = None
+) -> dict[str, Any]:
+    """Return a copy of ``data`` with each ``dotted.key=value`` override set.
+
+    Values are parsed as YAML scalars/flow collections (``3`` is an int, ``[1, 2]``
+    a list, ``null`` None); quote a value to keep it a string.
+    """
+    out = _deep_copy(data)
+    for item in overrides:
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ConfigError(f"--set {item!r}: expected dotted.key=value")
+        parts = key.split(".")
+        if any(not p for p in parts):
+            raise ConfigError(f"--set {item!r}: empty component in key {key!r}")
+        try:
+            value = yaml.safe_load(raw) if raw.strip() else ""
+        except yaml.YAMLError as err:
+            raise ConfigError(f"--set {item!r}: value is not valid YAML: {err}") from None
+        node = out
+        for depth, part in enumerate(parts[:-1]):
+            child = node.get(part)
+            if child is None:
+                child = node[part] = {}
+            if not isinstance(child, dict):
+                at = ".".join(parts[: depth + 1])
+                raise ConfigError(
+                    f"--set {item!r}: {at} is a {type(child).__name__}, not a section"
+                )
+            node = child
+        node[parts[-1]] = value
+        if locations is not None:
+            locations[tuple(parts)] = f"--set {key}"
+    return out
+
+
+def resolve_config(
+    data: dict[str, Any],
+    registry: ComponentRegistry | None = None,
+    source: str = "<config>",
+    locations: Locations | None = None,
+) -> PipelineConfig:
+    """Validate a config tree against the registry; all problems reported at once."""
+    registry = registry or default_registry()
+    locations = locations or {}
+    problems: list[str] = []
+    try:
+        model = PipelineConfigModel.model_validate(data)
+    except ValidationError as err:
+        problems.extend(_format_errors(err, (), source, locations, PipelineConfigModel))
+        raise ConfigError("\n".join(problems)) from None
+
+    components: dict[Kind, ResolvedComponent] = {}
+    for kind in Kind:
+        spec: ComponentSpec | None = getattr(model, kind.value)
+        if spec is None:
+            continue
+        name_path = (kind.value, "name")
+        try:
+            info = registry.get(kind, spec.name, where=_where(name_path, source, locations))
+        except Exception as err:  # PluginError: message already names the place
+            problems.append(str(err))
+            continue
+        try:
+            params = info.cls.Params.model_validate(spec.params)
+        except ValidationError as err:
+            problems.extend(
+                _format_errors(err, (kind.value, "params"), source, locations, info.cls.Params)
+            )
+            continue
+        components[kind] = ResolvedComponent(info, params)
+    if problems:
+        raise ConfigError("\n".join(problems))
+    return PipelineConfig(source=source, data=data, components=components, run=model.run)
+
+
+def load_config(
+    path: str | Path,
+    overrides: Iterable[str] = (),
+    registry: ComponentRegistry | None = None,
+) -> PipelineConfig:
+    """Read, override and validate a YAML config file."""
+    data, locations = read_yaml(path)
+    data = apply_overrides(data, overrides, locations)
+    return resolve_config(data, registry, str(path), locations)
+
+
+# ---------------------------------------------------------------- error text
+
+
+def _where(path: tuple[str, ...], source: str, locations: Locations) -> str:
+    dotted = ".".join(path)
+    for n in range(len(path), 0, -1):  # the nearest key that has a line
+        if path[:n] in locations:
+            return f"{locations[path[:n]]}: {dotted}"
+    return f"{source}: {dotted}"
+
+
+def _format_errors(
+    err: ValidationError,
+    prefix: tuple[str, ...],
+    source: str,
+    locations: Locations,
+    model: type[BaseModel],
+) -> list[str]:
+    lines = []
+    for e in err.errors():
+        loc = prefix + tuple(str(p) for p in e["loc"])
+        if e["type"] == "extra_forbidden":
+            allowed = _allowed_keys(model, tuple(str(p) for p in e["loc"][:-1]))
+            reason = "unknown key" + (f"; allowed: {', '.join(allowed)}" if allowed else "")
+        elif e["type"] == "missing":
+            reason = "required but missing"
+        else:
+            reason = e["msg"]
+            if "input" in e and not isinstance(e["input"], (dict, list)):
+                reason += f" (got {e['input']!r})"
+        lines.append(f"{_where(loc, source, locations)}: {reason}")
+    return lines
+
+
+def _allowed_keys(model: type[BaseModel], loc: tuple[str, ...]) -> list[str]:
+    for part in loc:  # walk into nested models where the annotation is one
+        field = model.model_fields.get(part)
+        ann = getattr(field, "annotation", None)
+        candidates = [ann, *getattr(ann, "__args__", ())]
+        nested = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
+        if not nested:
+            return []
+        model = nested[0]
+    return list(model.model_fields)
+
+
+def _deep_copy(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _deep_copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_deep_copy(v) for v in value]
+    return value

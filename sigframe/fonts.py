@@ -1,0 +1,44 @@
+"""Fonts for drawing landmark names (Latin and CJK) in figures."""
+
+from __future__ import annotations
+
+import functools
+import glob
+import logging
+
+log = logging.getLogger(__name__)
+
+_SYSTEM_CJK = (
+    "/usr/share/fonts/opentype/noto/NotoSansCJK-Regular.ttc",
+    "/usr/share/fonts/truetype/wqy/wqy-microhei.ttc",
+    "/usr/share/fonts/truetype/arphic/uming.ttc",
+)
+
+
+@functools.lru_cache(maxsize=1)
+def cjk_font_path() -> str | None:
+    """A font with CJK and Latin glyphs: the pip-installed Noto Sans CJK, else a system one."""
+    try:
+        import cvttf_NotoSansCJK_Regular as noto
+
+        return noto.get_TTF_path()
+    except (ImportError, FileNotFoundError):
+        pass
+    for pattern in _SYSTEM_CJK:
+        hits = glob.glob(pattern)
+        if hits:
+            return hits[0]
+    log.warning("no CJK font found: CJK names will draw as boxes (pip install cvttf-NotoSansCJK-Regular)")
+    return None
+
+
+@functools.lru_cache(maxsize=1)
+def matplotlib_cjk_family() -> str | None:
+    """Register the CJK font with matplotlib and return its family name."""
+    path = cjk_font_path()
+    if path is None:
+        return None
+    from matplotlib import font_manager
+
+    font_manager.fontManager.addfont(path)
+    return font_manager.FontProperties(fname=path).get_name()

@@ -1,0 +1,292 @@
+"""The typed component registry and the plugin manager that fills it.
+
+Every swappable strategy of the pipeline is a *component*: a class with a
+``kind`` (which stage it serves), a ``name`` (how configs select it), a pydantic
+``Params`` model (its hyperparameters, defaults = the paper's Table I) and a
+docstring that cites the part of the paper it implements. Plugins add component
+classes through the :func:`~sigframe.hookspecs.sigframe_register_components`
+hook; built-in plugins do it through the same ``sigframe`` entry-point group a
+third-party package uses.
+"""
+
+from __future__ import annotations
+
+import enum
+import importlib.metadata
+import inspect
+import logging
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Iterable, Iterator
+
+import pluggy
+from pydantic import BaseModel, ConfigDict
+from rapidfuzz import process as fuzz_process
+
+from . import hookspecs
+from .errors import PluginError
+
+log = logging.getLogger(__name__)
+
+
+class Kind(str, enum.Enum):
+    """The pipeline stages a component can serve (one config section each)."""
+
+    VENUE = "venue"  # reads a venue map (image, JSON, OSM indoor GeoJSON)
+    ROUTE = "route"  # orders the landmarks into a route (paper IV-A)
+    ENVIRONMENT = "environment"  # simulated mall, log replay, live robot
+    SPOTTER = "spotter"  # text detection + latent features (paper IV-B, phi)
+    GENERATOR = "generator"  # landmark name -> prior sign images
+    RECOGNIZER = "recognizer"  # text instance -> landmark name (Eq. 1)
+    FUSION = "fusion"  # 2D-to-3D text instance fusion (Eq. 2)
+    ALIGNER = "aligner"  # venue map <-> world similarity transform
+    PLANNER = "planner"  # next best pose (Eqs. 3-5)
+    PATH_PLANNER = "path_planner"  # collision-free path to the next pose
+    FRONTIER_DETECTOR = "frontier_detector"
+    MAPPER = "mapper"
+
+
+class Params(BaseModel):
+    """Base of every component's ``Params`` model: unknown keys are errors."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Component:
+    """Base class of all components.
+
+    Subclasses set ``kind``, ``name`` and ``Params``; the registry checks them.
+    ``__init__`` takes the validated params, so a component is built as
+    ``Cls(Cls.Params(**raw))`` or, from a config, ``spec.build()``.
+    """
+
+    kind: ClassVar[Kind]
+    name: ClassVar[str]
+    Params: ClassVar[type[Params]] = Params
+
+    def __init__(self, params: Params | None = None) -> None:
+        self.params = params if params is not None else self.Params()
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.params!r})"
+
+
+@dataclass(frozen=True)
+class ComponentInfo:
+    """What the registry knows about one registered component class."""
+
+    kind: Kind
+    name: str
+    cls: type[Component]
+    plugin: str  # the plugin (entry point or registered module) that added it
+
+    @property
+    def summary(self) -> str:
+        doc = inspect.getdoc(self.cls) or ""
+        return doc.strip().splitlines()[0] if doc.strip() else ""
+
+    def params_schema(self) -> list[dict[str, Any]]:
+        """Each param's name, type, default and description, for listings."""
+        rows = []
+        for pname, f in self.cls.Params.model_fields.items():
+            default = None if f.is_required() else f.get_default(call_default_factory=True)
+            if isinstance(default, BaseModel):
+                default = default.model_dump(mode="json")
+            rows.append(
+                {
+                    "name": pname,
+                    "type": _type_name(f.annotation),
+                    "default": _jsonable(default),
+                    "required": f.is_required(),
+                    "description": f.description or "",
+                }
+            )
+        return rows
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind.value,
+            "name": self.name,
+            "class": f"{self.cls.__module__}.{self.cls.__qualname__}",
+            "plugin": self.plugin,
+            "summary": self.summary,
+            "params": self.params_schema(),
+        }
+
+
+@dataclass(frozen=True)
+class LoadFailure:
+    """A plugin that could not be loaded; reported, never fatal to the others."""
+
+    plugin: str
+    error: str
+
+
+@dataclass
+class ComponentRegistry:
+    """Component classes by kind and name, filled by ``sigframe_register_components``."""
+
+    _components: dict[Kind, dict[str, ComponentInfo]] = field(default_factory=dict)
+    load_failures: list[LoadFailure] = field(default_factory=list)
+    _current_plugin: str = "<direct>"
+
+    def add(self, cls: type[Component]) -> type[Component]:
+        """Register ``cls``; returns it, so it can be used as a decorator too."""
+        where = f"plugin {self._current_plugin!r}"
+        if not (inspect.isclass(cls) and issubclass(cls, Component)):
+            raise PluginError(f"{where}: {cls!r} is not a subclass of sigframe.Component")
+        qual = cls.__qualname__
+        kind = getattr(cls, "kind", None)
+        try:
+            kind = Kind(kind)
+        except ValueError:
+            kinds = ", ".join(k.value for k in Kind)
+            raise PluginError(f"{where}: {qual}.kind={kind!r} is not one of: {kinds}") from None
+        name = getattr(cls, "name", None)
+        if not isinstance(name, str) or not name or name != name.strip():
+            raise PluginError(f"{where}: {qual}.name must be a non-empty string, got {name!r}")
+        params = getattr(cls, "Params", None)
+        if not (inspect.isclass(params) and issubclass(params, BaseModel)):
+            raise PluginError(f"{where}: {qual}.Params must be a pydantic BaseModel subclass")
+        if params.model_config.get("extra") != "forbid":
+            raise PluginError(
+                f"{where}: {qual}.Params must forbid extra keys (subclass sigframe.Params)"
+            )
+        if not (inspect.getdoc(cls) or "").strip() or cls.__doc__ is None:
+            raise PluginError(f"{where}: {qual} needs a docstring citing what it implements")
+        by_name = self._components.setdefault(kind, {})
+        if name in by_name and by_name[name].cls is not cls:
+            prev = by_name[name]
+            raise PluginError(
+                f"{where}: {kind.value} {name!r} is already registered by plugin "
+                f"{prev.plugin!r} ({prev.cls.__module__}.{prev.cls.__qualname__})"
+            )
+        by_name[name] = ComponentInfo(kind, name, cls, self._current_plugin)
+        return cls
+
+    def get(self, kind: Kind | str, name: str, where: str | None = None) -> ComponentInfo:
+        """The component ``name`` of ``kind``; a clear error with the closest match if absent."""
+        kind = Kind(kind)
+        by_name = self._components.get(kind, {})
+        if name in by_name:
+            return by_name[name]
+        at = f"{where}: " if where else ""
+        known = sorted(by_name)
+        msg = f"{at}unknown {kind.value} {name!r}"
+        if known:
+            msg += f"; registered {kind.value}s: {', '.join(known)}"
+            best = fuzz_process.extractOne(name, known, score_cutoff=50)
+            if best:
+                msg += f"; did you mean {best[0]!r}?"
+        else:
+            msg += f"; no {kind.value} is registered"
+        msg += (
+            f". To add one, register a class with kind={kind.value!r} from a "
+            f"@sigframe.hookimpl sigframe_register_components(registry) in a module named by an "
+            f"entry point of group {hookspecs.ENTRY_POINT_GROUP!r}"
+        )
+        failed = [f.plugin for f in self.load_failures]
+        if failed:
+            msg += f" (plugins that failed to load: {', '.join(failed)})"
+        raise PluginError(msg)
+
+    def names(self, kind: Kind | str) -> list[str]:
+        return sorted(self._components.get(Kind(kind), {}))
+
+    def __iter__(self) -> Iterator[ComponentInfo]:
+        for kind in Kind:
+            for name in sorted(self._components.get(kind, {})):
+                yield self._components[kind][name]
+
+    def kinds(self) -> list[Kind]:
+        return [k for k in Kind if self._components.get(k)]
+
+
+def make_plugin_manager() -> pluggy.PluginManager:
+    pm = pluggy.PluginManager(hookspecs.PROJECT_NAME)
+    pm.add_hookspecs(hookspecs)
+    return pm
+
+
+def build_registry(
+    extra_plugins: Iterable[object] = (), entry_points: bool = True
+) -> ComponentRegistry:
+    """Load plugins and return a filled registry.
+
+    Each entry point of the ``sigframe`` group is imported on its own: one that
+    fails to import or to register is recorded in ``registry.load_failures`` (and
+    logged) and the others still load.
+    """
+    pm = make_plugin_manager()
+    registry = ComponentRegistry()
+    plugins: list[tuple[str, object]] = []
+    if entry_points:
+        seen: set[str] = set()
+        for ep in sorted(
+            importlib.metadata.entry_points(group=hookspecs.ENTRY_POINT_GROUP),
+            key=lambda e: e.name,
+        ):
+            label = _entry_point_label(ep)
+            if label in seen:  # the same distribution visible twice on sys.path
+                continue
+            seen.add(label)
+            try:
+                plugins.append((label, ep.load()))
+            except Exception as err:  # noqa: BLE001 - any import error is the plugin's
+                registry.load_failures.append(LoadFailure(label, f"{type(err).__name__}: {err}"))
+    for i, mod in enumerate(extra_plugins):
+        plugins.append((getattr(mod, "__name__", f"plugin-{i}"), mod))
+    for label, mod in plugins:
+        try:
+            pm.register(mod, name=label)
+        except ValueError as err:  # e.g. the same module registered twice
+            registry.load_failures.append(LoadFailure(label, str(err)))
+            continue
+        impls = [
+            impl
+            for impl in pm.hook.sigframe_register_components.get_hookimpls()
+            if impl.plugin is mod
+        ]
+        for impl in impls:
+            registry._current_plugin = label
+            try:
+                impl.function(registry=registry)
+            except Exception as err:  # noqa: BLE001
+                registry.load_failures.append(LoadFailure(label, f"{type(err).__name__}: {err}"))
+    registry._current_plugin = "<direct>"
+    for failure in registry.load_failures:
+        log.warning("plugin %s failed to load: %s", failure.plugin, failure.error)
+    return registry
+
+
+_default_registry: ComponentRegistry | None = None
+
+
+def default_registry() -> ComponentRegistry:
+    """The registry of all installed plugins, loaded once per process."""
+    global _default_registry
+    if _default_registry is None:
+        _default_registry = build_registry()
+    return _default_registry
+
+
+def _entry_point_label(ep: importlib.metadata.EntryPoint) -> str:
+    dist = getattr(ep, "dist", None)
+    return f"{dist.name}:{ep.name}" if dist is not None else ep.name
+
+
+def _type_name(annotation: Any) -> str:
+    if inspect.isclass(annotation) and not getattr(annotation, "__args__", None):
+        return annotation.__name__
+    return str(annotation).replace("typing.", "")
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, (str, int, float, bool)) or value is None:
+        return value
+    if isinstance(value, enum.Enum):
+        return value.value
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    return str(value)
