@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import logging
-import sys
 from pathlib import Path
 
 import click
@@ -163,11 +162,3 @@ def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | No
     click.echo(f"{len(venue.landmarks)} landmarks: {', '.join(venue.names)}")
     click.echo(f"route: {' -> '.join(topology['route_names'])}")
     click.echo(f"wrote {out} and {png}")
-
-
-def run() -> None:  # pragma: no cover - console entry for `python -m sigframe`
-    main(prog_name="sigframe")
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(run())

@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
+import numpy as np
 import pyproj
 import shapely
 from shapely.geometry import MultiPolygon, Polygon, shape
-from shapely.ops import transform as shapely_transform
 
 from ..errors import VenueMapError
 from .model import Landmark, VenueMap
@@ -183,7 +183,7 @@ def read_indoor_level(path: str | Path, level: str | float, min_area_m2: float =
     )
     features = []
     for osm_id, props, geom in picked:
-        g = shapely_transform(proj.transform, geom)
+        g = shapely.transform(geom, lambda xy: np.column_stack(proj.transform(xy[:, 0], xy[:, 1])))
         if not g.is_valid:
             g = shapely.make_valid(g)
             polys = [p for p in getattr(g, "geoms", [g]) if isinstance(p, (Polygon, MultiPolygon))]

@@ -86,39 +86,82 @@ class LandmarkRoute:
         return None
 
 
-def plan_route(graph: nx.Graph, start: str | None = None, seed: int = 0) -> LandmarkRoute:
-    """Open TSP path over all landmarks on the graph's shortest-path metric.
+EXACT_ROUTE_MAX_LANDMARKS = 15
 
-    With ``start`` the path begins there; without, its ends are free. A dummy
-    node makes the open path a cycle: it is 0 away from ``start`` (or from every
-    node) and a large constant away from the others, so the best cycle through it
-    leaves from ``start``. networkx's simulated annealing (seeded, greedy
-    initial tour) solves that cycle.
+
+def plan_route(graph: nx.Graph, start: str | None = None, seed: int = 0) -> LandmarkRoute:
+    """Open travelling-salesman path over all landmarks on the graph's shortest-path metric.
+
+    With ``start`` the path begins there; without, both ends are free. Up to
+    EXACT_ROUTE_MAX_LANDMARKS landmarks (the paper's venues have 4 and 9) the
+    path is optimal (Held-Karp dynamic programming); beyond, networkx's
+    simulated annealing refined by threshold accepting (seeded) gives it.
     """
     nodes = list(graph.nodes)
     if start is not None and start not in graph:
         raise VenueMapError(f"route start {start!r} is not a landmark id of the graph")
     if not nx.is_connected(graph):
         raise VenueMapError("the topological graph is not connected; build it with build_topological_graph")
-    if len(nodes) == 1:
-        return LandmarkRoute(graph, (nodes[0],), 0.0, start)
     spl = dict(nx.all_pairs_dijkstra_path_length(graph, weight="weight"))
-    dummy = ("__route_dummy__",)
-    complete = nx.Graph()
-    for a_i, a in enumerate(nodes):
-        for b in nodes[a_i + 1 :]:
-            complete.add_edge(a, b, weight=spl[a][b])
-    big = 10.0 * (sum(d for _, _, d in complete.edges(data="weight")) + 1.0)
-    for n in nodes:
-        complete.add_edge(dummy, n, weight=0.0 if (start is None or n == start) else big)
-    if len(nodes) == 2:
-        cycle = [dummy, *(nodes if start in (None, nodes[0]) else nodes[::-1]), dummy]
+    dist = np.array([[spl[a][b] for b in nodes] for a in nodes], dtype=float)
+    s = nodes.index(start) if start is not None else None
+    if len(nodes) <= EXACT_ROUTE_MAX_LANDMARKS:
+        order = _held_karp_open_path(dist, s)
     else:
-        cycle = nx.approximation.simulated_annealing_tsp(
-            complete, "greedy", weight="weight", source=dummy, seed=seed
-        )
-    path = [n for n in cycle[1:-1]]
+        order = _annealed_open_path(dist, s, seed)
+    path = tuple(nodes[i] for i in order)
+    length = float(sum(dist[a, b] for a, b in zip(order, order[1:])))
+    return LandmarkRoute(graph, path, length, start)
+
+
+def _held_karp_open_path(dist: np.ndarray, start: int | None) -> list[int]:
+    """Shortest Hamiltonian path (exact), vectorised over all subsets of one size at a time."""
+    n = len(dist)
+    if n == 1:
+        return [0]
+    full = (1 << n) - 1
+    cost = np.full((1 << n, n), np.inf)
+    for s in [start] if start is not None else range(n):
+        cost[1 << s, s] = 0.0
+    bits = np.array([1 << k for k in range(n)])
+    popcount = np.array([bin(m).count("1") for m in range(1 << n)])
+    for size in range(1, n):
+        masks = np.nonzero(popcount == size)[0]
+        # best cost of extending each subset (ending anywhere in it) by city k
+        ext = (cost[masks][:, :, None] + dist[None, :, :]).min(axis=1)  # (masks, k)
+        free = (masks[:, None] & bits[None, :]) == 0
+        m_idx, k_idx = np.nonzero(free)
+        np.minimum.at(cost, (masks[m_idx] | bits[k_idx], k_idx), ext[m_idx, k_idx])
+    end = int(np.argmin(cost[full]))
+    path, mask = [end], full
+    while mask != bits[end]:  # walk back: the predecessor that attains the optimum
+        prev_mask = mask ^ bits[end]
+        prev = int(np.argmin(cost[prev_mask] + dist[:, end]))
+        path.append(prev)
+        mask, end = prev_mask, prev
+    return path[::-1]
+
+
+def _annealed_open_path(dist: np.ndarray, start: int | None, seed: int) -> list[int]:
+    """networkx simulated annealing + threshold accepting on the open path made a cycle.
+
+    A dummy node is 0 away from ``start`` (or from every node) and a large
+    constant away from the others, so the best cycle through it leaves from
+    ``start``; removing the dummy gives the open path.
+    """
+    n = len(dist)
+    dummy = -1
+    complete = nx.Graph()
+    for i in range(n):
+        for j in range(i + 1, n):
+            complete.add_edge(i, j, weight=float(dist[i, j]))
+    big = 10.0 * (float(dist.sum()) + 1.0)
+    for i in range(n):
+        complete.add_edge(dummy, i, weight=0.0 if start in (None, i) else big)
+    approx = nx.approximation
+    cycle = approx.simulated_annealing_tsp(complete, "greedy", weight="weight", source=dummy, seed=seed, move="1-0")
+    cycle = approx.threshold_accepting_tsp(complete, cycle, weight="weight", source=dummy, seed=seed, move="1-1")
+    path = cycle[1:-1]
     if start is not None and path[0] != start:
         path.reverse()
-    length = float(sum(spl[a][b] for a, b in zip(path, path[1:])))
-    return LandmarkRoute(graph, tuple(path), length, start)
+    return path
