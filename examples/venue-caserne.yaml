@@ -3,7 +3,7 @@ venue:
   name: osm-indoor
   params:
     path: examples/venues/caserne.geojson
-    level: "0"
+    level: 0
 route:
   name: tsp
   params:

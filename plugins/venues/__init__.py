@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import ClassVar
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from sigframe import hookimpl
 from sigframe.components import VenueReader
@@ -88,6 +88,11 @@ class OsmIndoorVenueReader(VenueReader):
             list(DEFAULT_LANDMARK_ROOMS), description="room=* values that make a named room a landmark"
         )
         min_area_m2: float = Field(0.5, ge=0, description="rooms smaller than this are skipped")
+
+        @field_validator("level", mode="before")
+        @classmethod
+        def _level_as_text(cls, v):  # YAML reads `level: 0` as an int
+            return str(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
 
     def read(self) -> VenueMap:
         p = self.params
