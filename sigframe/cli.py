@@ -162,3 +162,85 @@ def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | No
     click.echo(f"{len(venue.landmarks)} landmarks: {', '.join(venue.names)}")
     click.echo(f"route: {' -> '.join(topology['route_names'])}")
     click.echo(f"wrote {out} and {png}")
+
+
+# ---------------------------------------------------------------- sim
+
+
+@main.group("sim")
+def sim_grp() -> None:
+    """The environment of a config: example frames and a top-down picture."""
+
+
+def _environment(config: Path, overrides: tuple[str, ...]):
+    cfg = load_config(config, overrides)
+    return cfg, cfg.component(Kind.ENVIRONMENT).build()
+
+
+@sim_grp.command("render")
+@click.argument("config", type=click.Path(path_type=Path))
+@click.option("--out", "out", required=True, type=click.Path(path_type=Path), help="folder for the frames")
+@click.option("--frames", default=4, show_default=True, help="frames: the start pose, then views of shop signs")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE")
+def sim_render_cmd(config: Path, out: Path, frames: int, overrides: tuple[str, ...]) -> None:
+    """Save example RGB, depth and LiDAR frames of CONFIG's environment to OUT."""
+    import math
+
+    from PIL import Image
+
+    from .types import Pose2D
+    from .viz import depth_image, draw_lidar
+
+    cfg, env = _environment(config, overrides)
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        observations = [("start", env.reset(cfg.run.seed))]
+        # further frames from 4-6 m in front of shop signs (a tool's use of ground truth)
+        for sign in env.truth().landmark_signs[: max(0, frames - 1)]:
+            x, y, _ = sign.centre
+            nx, ny = sign.normal
+            for dist in (5.0, 4.0, 6.0, 3.0):
+                pose = Pose2D(x + nx * dist, y + ny * dist, math.atan2(-ny, -nx))
+                try:
+                    observations.append((sign.id.replace("/", "_"), env.set_pose(pose)))
+                    break
+                except SigframeError:
+                    continue
+        for k, (tag, obs) in enumerate(observations):
+            stem = out / f"frame{k:02d}_{tag}"
+            if obs.rgb is not None:
+                Image.fromarray(obs.rgb).save(f"{stem}_rgb.png")
+            if obs.depth is not None:
+                Image.fromarray(depth_image(obs.depth)).save(f"{stem}_depth.png")
+            draw_lidar(obs, f"{stem}_lidar.png")
+    finally:
+        env.close()
+    click.echo(f"wrote {len(observations)} frames (rgb, depth, lidar) to {out}")
+
+
+@sim_grp.command("show")
+@click.argument("config", type=click.Path(path_type=Path))
+@click.option("--out", "out", type=click.Path(path_type=Path), default=None,
+              help="PNG to write (default: world.png beside the config's run.out_dir or ./)")
+@click.option("--venue-map", "venue_png", type=click.Path(path_type=Path), default=None,
+              help="also draw the venue map the robot is given (generated maps)")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE")
+def sim_show_cmd(config: Path, out: Path | None, venue_png: Path | None, overrides: tuple[str, ...]) -> None:
+    """Top-down picture of CONFIG's world: shops, names, signs, start pose."""
+    from .viz import draw_world
+
+    cfg, env = _environment(config, overrides)
+    out = out or (cfg.run.out_dir or Path(".")) / "world.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        start = env.reset(cfg.run.seed).pose
+        draw_world(env.truth(), out, start=start)
+        if venue_png is not None:
+            writer = getattr(env, "write_venue_map", None)
+            if writer is None:
+                raise SigframeError(f"environment {cfg.component(Kind.ENVIRONMENT).info.name!r} cannot draw its venue map")
+            venue_png.parent.mkdir(parents=True, exist_ok=True)
+            writer(venue_png)
+    finally:
+        env.close()
+    click.echo(f"wrote {out}" + (f" and {venue_png}" if venue_png else ""))

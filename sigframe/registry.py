@@ -85,22 +85,8 @@ class ComponentInfo:
         return doc.strip().splitlines()[0] if doc.strip() else ""
 
     def params_schema(self) -> list[dict[str, Any]]:
-        """Each param's name, type, default and description, for listings."""
-        rows = []
-        for pname, f in self.cls.Params.model_fields.items():
-            default = None if f.is_required() else f.get_default(call_default_factory=True)
-            if isinstance(default, BaseModel):
-                default = default.model_dump(mode="json")
-            rows.append(
-                {
-                    "name": pname,
-                    "type": _type_name(f.annotation),
-                    "default": _jsonable(default),
-                    "required": f.is_required(),
-                    "description": f.description or "",
-                }
-            )
-        return rows
+        """Each param's dotted name, type, default and description (nested models flattened)."""
+        return _schema_rows(self.cls.Params, "")
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -272,6 +258,26 @@ def default_registry() -> ComponentRegistry:
 def _entry_point_label(ep: importlib.metadata.EntryPoint) -> str:
     dist = getattr(ep, "dist", None)
     return f"{dist.name}:{ep.name}" if dist is not None else ep.name
+
+
+def _schema_rows(model: type[BaseModel], prefix: str) -> list[dict[str, Any]]:
+    rows = []
+    for pname, f in model.model_fields.items():
+        ann = f.annotation
+        if inspect.isclass(ann) and issubclass(ann, BaseModel):
+            rows.extend(_schema_rows(ann, f"{prefix}{pname}."))
+            continue
+        default = None if f.is_required() else f.get_default(call_default_factory=True)
+        rows.append(
+            {
+                "name": prefix + pname,
+                "type": _type_name(ann),
+                "default": _jsonable(default),
+                "required": f.is_required(),
+                "description": f.description or "",
+            }
+        )
+    return rows
 
 
 def _type_name(annotation: Any) -> str:

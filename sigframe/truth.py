@@ -1,0 +1,55 @@
+"""Ground truth of a simulated (or annotated) world: for scoring only.
+
+Nothing here may reach perception or planning; an environment hands it out
+through :meth:`sigframe.components.Environment.truth` for metrics and tests.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+Point = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class SignTruth:
+    """One text panel in the world: a landmark's sign, or distractor text."""
+
+    id: str
+    text: str
+    shop_id: str | None  # None for distractors that belong to no shop
+    is_landmark: bool  # True: shows the shop's name; False: promotions, hours, exits, ...
+    centre: tuple[float, float, float]  # world, metres
+    normal: Point  # unit vector on the floor plane, pointing to where it can be read from
+    width: float
+    height: float
+    style: str  # the sign-style generator's description (font, material, layout)
+
+
+@dataclass(frozen=True)
+class ShopTruth:
+    id: str
+    name: str
+    polygon: tuple[Point, ...]
+    front: tuple[Point, Point]  # the shopfront segment on the walkable space
+    sign_ids: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class WorldTruth:
+    """Floor plan, shops and signs of a world, in the world frame (metres)."""
+
+    name: str
+    walkable: tuple[tuple[Point, ...], ...]  # exterior rings of walkable polygons
+    holes: tuple[tuple[Point, ...], ...]  # interior rings (pillars, voids)
+    walls: tuple[tuple[Point, Point], ...]
+    shops: tuple[ShopTruth, ...]
+    signs: tuple[SignTruth, ...]
+    attribution: str | None = None
+
+    def shop(self, shop_id: str) -> ShopTruth:
+        return next(s for s in self.shops if s.id == shop_id)
+
+    @property
+    def landmark_signs(self) -> list[SignTruth]:
+        return [s for s in self.signs if s.is_landmark]

@@ -1,0 +1,100 @@
+"""Small typed objects that flow between the pipeline's stages.
+
+Frames: the world frame is metric, z up, x/y on the floor. A camera frame
+follows the OpenCV convention (x right, y down, z forward). Poses are 2D
+(x, y, yaw) for the robot base; sensor poses are 4x4 homogeneous transforms
+``world_T_sensor`` (a point p in sensor coordinates is ``T @ [p, 1]`` in world).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Pose2D:
+    """Robot base pose on the floor: metres and radians (yaw from +x, counter-clockwise)."""
+
+    x: float
+    y: float
+    yaw: float
+
+    def __post_init__(self) -> None:  # plain floats, whatever numeric type came in
+        for name in ("x", "y", "yaw"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+
+    @property
+    def xy(self) -> np.ndarray:
+        return np.array([self.x, self.y])
+
+    def matrix(self, z: float = 0.0) -> np.ndarray:
+        """4x4 world_T_base with the base at height ``z``."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return np.array([[c, -s, 0, self.x], [s, c, 0, self.y], [0, 0, 1, z], [0, 0, 0, 1]], dtype=float)
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics of an image of ``width`` x ``height`` pixels."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+
+    @classmethod
+    def from_hfov(cls, width: int, height: int, hfov_deg: float) -> CameraIntrinsics:
+        fx = (width / 2.0) / math.tan(math.radians(hfov_deg) / 2.0)
+        return cls(fx, fx, (width - 1) / 2.0, (height - 1) / 2.0, width, height)
+
+    @property
+    def vfov_deg(self) -> float:
+        return math.degrees(2.0 * math.atan((self.height / 2.0) / self.fy))
+
+    @property
+    def hfov_deg(self) -> float:
+        return math.degrees(2.0 * math.atan((self.width / 2.0) / self.fx))
+
+    def matrix(self) -> np.ndarray:
+        return np.array([[self.fx, 0, self.cx], [0, self.fy, self.cy], [0, 0, 1]], dtype=float)
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the robot's sensors give at one time step; no ground truth in here.
+
+    ``rgb`` (H, W, 3) uint8; ``depth`` (H, W) float32 metres along the optical
+    axis, NaN where there is no return; ``lidar_points`` (N, 3) float32 in the
+    LiDAR frame (x forward, z up); ``pose`` the robot's estimate of its base pose
+    (odometry, may drift). ``rgb``/``depth``/``lidar_points`` are None on a dropout.
+    """
+
+    t: float
+    pose: Pose2D
+    rgb: np.ndarray | None
+    depth: np.ndarray | None
+    intrinsics: CameraIntrinsics
+    world_T_camera: np.ndarray
+    lidar_points: np.ndarray | None
+    world_T_lidar: np.ndarray
+    meta: dict = field(default_factory=dict, compare=False)
+
+
+@dataclass(frozen=True)
+class VelocityCommand:
+    """Differential-drive command: linear (m/s) and angular (rad/s) velocity."""
+
+    v: float
+    omega: float
+
+
+@dataclass(frozen=True)
+class PathCommand:
+    """Follow these (x, y) waypoints, in the world frame, with the platform's controller."""
+
+    waypoints: tuple[tuple[float, float], ...]

@@ -1,0 +1,98 @@
+"""Pictures of worlds and sensor frames: top-down maps, depth, LiDAR."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
+
+from .fonts import matplotlib_cjk_family  # noqa: E402
+from .truth import WorldTruth  # noqa: E402
+from .types import Observation, Pose2D  # noqa: E402
+
+
+def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, ax=None) -> Path | None:
+    """Top-down ground truth: walkable space, walls, shops with names, signs and their facing."""
+    family = matplotlib_cjk_family()
+    fontkw = {"fontfamily": family} if family else {}
+    own = ax is None
+    if own:
+        xs = [p[0] for ring in truth.walkable for p in ring]
+        ys = [p[1] for ring in truth.walkable for p in ring]
+        aspect = (max(ys) - min(ys) + 10) / (max(xs) - min(xs) + 10)
+        fig, ax = plt.subplots(figsize=(13, max(4.0, min(13.0, 13 * aspect))), dpi=110)
+    for ring in truth.walkable:
+        ax.add_patch(PolygonPatch(ring, closed=True, fc="#f1f1ee", ec="none", zorder=0))
+    for ring in truth.holes:
+        ax.add_patch(PolygonPatch(ring, closed=True, fc="#888888", ec="none", zorder=1))
+    for (ax_, ay), (bx, by) in truth.walls:
+        ax.plot([ax_, bx], [ay, by], color="#444444", lw=1.0, zorder=2)
+    many = len(truth.shops) > 40
+    for shop in truth.shops:
+        ax.add_patch(PolygonPatch(shop.polygon, closed=True, fc="#dfe7f2", ec="#9db0c9", lw=0.5, zorder=1))
+        (fx, fy), (gx, gy) = shop.front
+        ax.plot([fx, gx], [fy, gy], color="#2c7fb8", lw=2.5, zorder=3)
+        cx = np.mean([p[0] for p in shop.polygon[:-1]])
+        cy = np.mean([p[1] for p in shop.polygon[:-1]])
+        ax.text(cx, cy, shop.name, ha="center", va="center", fontsize=5 if many else 8, zorder=5, **fontkw)
+    for sign in truth.signs:
+        x, y, _ = sign.centre
+        nx, ny = sign.normal
+        colour = "#d62728" if sign.is_landmark else "#ff9f1c"
+        ax.plot([x - 0.5 * sign.width * ny, x + 0.5 * sign.width * ny], [y + 0.5 * sign.width * nx, y - 0.5 * sign.width * nx],
+                color=colour, lw=3, zorder=4)
+        ax.annotate("", xy=(x + 1.5 * nx, y + 1.5 * ny), xytext=(x, y), zorder=4,
+                    arrowprops={"arrowstyle": "->", "color": colour, "lw": 0.8})
+    if start is not None:
+        ax.plot(start.x, start.y, "o", color="#2ca02c", ms=8, zorder=6)
+        ax.annotate("", xy=(start.x + 2 * math.cos(start.yaw), start.y + 2 * math.sin(start.yaw)),
+                    xytext=(start.x, start.y), arrowprops={"arrowstyle": "-|>", "color": "#2ca02c", "lw": 2}, zorder=6)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    n_land = sum(s.is_landmark for s in truth.signs)
+    ax.set_title(f"{truth.name}: {len(truth.shops)} shops, {n_land} shop signs (red), "
+                 f"{len(truth.signs) - n_land} distractor texts (orange); simulated", fontsize=10)
+    if truth.attribution:
+        ax.text(0.99, 0.01, truth.attribution, transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="#555")
+    if not own:
+        return None
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out)
+    plt.close(fig)
+    return out
+
+
+def depth_image(depth: np.ndarray, max_m: float = 20.0) -> np.ndarray:
+    """Depth (m, NaN = no return) as a turbo-coloured RGB image; no return is black."""
+    cmap = matplotlib.colormaps["turbo"]
+    d = np.nan_to_num(np.clip(depth / max_m, 0, 1), nan=0.0)
+    rgb = (cmap(d)[..., :3] * 255).astype(np.uint8)
+    rgb[~np.isfinite(depth)] = 0
+    return rgb
+
+
+def draw_lidar(obs: Observation, out: str | Path, radius: float = 25.0) -> Path:
+    """LiDAR points of one scan, top-down in the LiDAR frame, coloured by height."""
+    pts = obs.lidar_points if obs.lidar_points is not None else np.zeros((0, 3))
+    fig, ax = plt.subplots(figsize=(6, 6), dpi=100)
+    sc = ax.scatter(pts[:, 0], pts[:, 1], c=pts[:, 2], s=1, cmap="viridis", vmin=-1.0, vmax=3.5)
+    ax.plot(0, 0, "r^", ms=8)
+    ax.set_xlim(-radius, radius)
+    ax.set_ylim(-radius, radius)
+    ax.set_aspect("equal")
+    ax.set_title(f"LiDAR, t={obs.t:.1f} s, {len(pts)} points (x forward)")
+    fig.colorbar(sc, ax=ax, label="z (m, LiDAR frame)", shrink=0.8)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out)
+    plt.close(fig)
+    return out
