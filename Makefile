@@ -8,7 +8,11 @@ OUT ?= out
 
 .PHONY: demo test install clean
 
+# Debian packages: software OpenGL for MuJoCo's headless rendering (MUJOCO_GL=osmesa).
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
 $(STAMP): pyproject.toml
+	@ldconfig -p | grep -q libOSMesa.so || { $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq libosmesa6; }
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"

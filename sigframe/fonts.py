@@ -42,3 +42,9 @@ def matplotlib_cjk_family() -> str | None:
 
     font_manager.fontManager.addfont(path)
     return font_manager.FontProperties(fname=path).get_name()
+
+
+# Fonts the recognizers render their priors with (FontRR: an Arial-metric face,
+# as the paper; CJK from Noto Sans CJK Regular). The simulator's sign fonts must
+# stay disjoint from these; a test checks it.
+PRIOR_FONT_PACKAGES = ("fontpkg-arimo", "cvttf-NotoSansCJK-Regular")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 from pydantic import Field, field_validator
 
@@ -41,7 +41,10 @@ class ImageVenueReader(VenueReader):
         )
         keep_unpinned: bool = Field(False, description="keep names with no pin, at the label centre")
         exclude: list[str] = Field(list(DEFAULT_EXCLUDE), description="text that is never a name")
-        det_limit_side_len: int = Field(2000, ge=320, description="PP-OCR detector input size cap")
+        det_limit_side_len: int = Field(1600, ge=320, description="PP-OCR detector input size")
+        det_limit_type: Literal["min", "max"] = Field(
+            "min", description="min: upscale the short side to det_limit_side_len (accurate on maps)"
+        )
 
     def read(self) -> VenueMap:
         p = self.params
@@ -52,6 +55,7 @@ class ImageVenueReader(VenueReader):
             keep_unpinned=p.keep_unpinned,
             exclude=tuple(p.exclude),
             det_limit_side_len=p.det_limit_side_len,
+            det_limit_type=p.det_limit_type,
         )
         return parse_venue_image(p.path, opts)
 

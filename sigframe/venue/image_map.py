@@ -64,7 +64,8 @@ class ImageMapOptions:
     max_label_distance: float = 3.0  # label-to-pin-head gap, in label text heights
     keep_unpinned: bool = False
     exclude: Sequence[str] = DEFAULT_EXCLUDE
-    det_limit_side_len: int = 2000
+    det_limit_side_len: int = 1600  # the short side is upscaled to it: small map labels need it
+    det_limit_type: str = "min"
 
 
 def detect_pins(image_bgr: np.ndarray, text_height: float | None, opts: ImageMapOptions) -> list[Pin]:
@@ -184,7 +185,7 @@ def parse_venue_image(path: str | Path, opts: ImageMapOptions = ImageMapOptions(
     """Read the landmark names and positions off a venue-map image."""
     image = read_image_bgr(path, what="venue-map image")
     height, width = image.shape[:2]
-    engine = rapidocr_engine(det_limit_side_len=opts.det_limit_side_len)
+    engine = rapidocr_engine(det_limit_side_len=opts.det_limit_side_len, det_limit_type=opts.det_limit_type)
     texts = read_text(image, engine)
     if not texts:
         raise VenueMapError(f"{path}: no text found on the map, so no landmark names")

@@ -56,6 +56,7 @@ class CameraParams(Params):
     height: int = Field(480, ge=32)
     hfov_deg: float = Field(70.5, gt=10, lt=170, description="Table I FOV")
     height_m: float = Field(1.1, gt=0.1, description="camera height on the robot")
+    pitch_deg: float = Field(12.0, ge=-45, le=45, description="upward tilt: shop signs hang 2-4 m high")
     depth_min_m: float = Field(0.3, ge=0, description="RealSense D455 minimum range")
     depth_max_m: float = Field(20.0, gt=0)
     depth_noise: bool = Field(True, description="D455-like noise: sigma = 0.005 z^2 (2% at 4 m)")
@@ -160,7 +161,7 @@ class SimMall(Environment):
         p = self.params
         sensors = SensorSpec(
             width=p.camera.width, height=p.camera.height, hfov_deg=p.camera.hfov_deg,
-            camera_height=p.camera.height_m, lidar_height=p.lidar.height_m,
+            camera_height=p.camera.height_m, camera_pitch_deg=p.camera.pitch_deg, lidar_height=p.lidar.height_m,
             lidar_channels=p.lidar.channels, lidar_azimuth_steps=p.lidar.azimuth_steps,
             lidar_vfov_deg=p.lidar.vfov_deg, lidar_max_range=p.lidar.max_range_m,
         )

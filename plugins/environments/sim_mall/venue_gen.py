@@ -32,29 +32,33 @@ class MapDistortion:
 
 
 class MapWarp:
-    """world (m) -> map (px): similarity, then a smooth warp, in one callable."""
+    """world (m) -> map (px): a smooth warp, then a similarity fitted to the picture."""
 
-    def __init__(self, bounds, rng: np.random.Generator, d: MapDistortion) -> None:
-        x0, y0, x1, y1 = bounds
-        self.centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2])
-        extent = max(x1 - x0, y1 - y0, 1.0)
-        self.theta = math.radians(rng.uniform(-d.rotation_deg, d.rotation_deg))
-        margin = 0.12
-        self.scale = d.width_px * (1 - 2 * margin) / extent  # px per metre
-        self.size = (d.width_px, int(d.width_px * max(0.45, (y1 - y0 + 0.3 * extent) / (extent * 1.1))))
-        self.bumps_c = self.centre + rng.uniform(-0.5, 0.5, (4, 2)) * extent
+    def __init__(self, fit_points: np.ndarray, rng: np.random.Generator, d: MapDistortion) -> None:
+        fit_points = np.asarray(fit_points, dtype=float)
+        lo, hi = fit_points.min(axis=0), fit_points.max(axis=0)
+        extent = float(max(hi[0] - lo[0], hi[1] - lo[1], 1.0))
+        self.bumps_c = (lo + hi) / 2 + rng.uniform(-0.5, 0.5, (4, 2)) * extent
         self.bumps_a = rng.normal(0, d.warp * extent, (4, 2))
         self.sigma = 0.35 * extent
+        self.theta = math.radians(rng.uniform(-d.rotation_deg, d.rotation_deg))
+        self.scale, self.offset = 1.0, np.zeros(2)
+        raw = self(fit_points)  # scale 1, no offset: fit the picture around it
+        rlo, rhi = raw.min(axis=0), raw.max(axis=0)
+        margin = 0.1
+        self.scale = d.width_px * (1 - 2 * margin) / max(rhi[0] - rlo[0], 1e-6)
+        height = int((rhi[1] - rlo[1]) * self.scale / (1 - 2 * margin)) + 1
+        self.size = (d.width_px, max(height, int(0.4 * d.width_px)))
+        self.offset = np.array([d.width_px * margin, (self.size[1] - (rhi[1] - rlo[1]) * self.scale) / 2]) - rlo * self.scale
 
     def __call__(self, pts: np.ndarray) -> np.ndarray:
         pts = np.atleast_2d(np.asarray(pts, dtype=float))
         diff = pts[:, None, :] - self.bumps_c[None]
-        weight = np.exp(-np.sum(diff**2, axis=2) / (2 * self.sigma**2))
-        warped = pts + weight @ self.bumps_a
+        warped = pts + np.exp(-np.sum(diff**2, axis=2) / (2 * self.sigma**2)) @ self.bumps_a
         c, s = math.cos(self.theta), math.sin(self.theta)
-        rel = (warped - self.centre) @ np.array([[c, s], [-s, c]])
-        # image frame: x right, y down
-        return np.stack([self.size[0] / 2 + rel[:, 0] * self.scale, self.size[1] / 2 - rel[:, 1] * self.scale], axis=1)
+        x = c * warped[:, 0] - s * warped[:, 1]
+        y = -(s * warped[:, 0] + c * warped[:, 1])  # image y points down
+        return np.stack([x, y], axis=1) * self.scale + self.offset
 
 
 def _pin(draw: ImageDraw.ImageDraw, tip: tuple[float, float], r: float) -> tuple[float, float]:
@@ -74,9 +78,7 @@ def generate_venue_map(
     """The distorted venue map (frame "image", pixels) and, with ``out_png``, its picture."""
     from shapely.geometry import Polygon
 
-    xs = [p[0] for ring in truth.walkable for p in ring]
-    ys = [p[1] for ring in truth.walkable for p in ring]
-    warp = MapWarp((min(xs), min(ys), max(xs), max(ys)), rng, d)
+    warp = MapWarp(np.array([p for ring in truth.walkable for p in ring]), rng, d)
     shops = [s for s in truth.shops if rng.random() >= d.drop_rate]
     positions = warp(np.array([Polygon(s.polygon).representative_point().coords[0] for s in shops]))
     positions += rng.normal(0, d.jitter_px, positions.shape)
@@ -94,19 +96,32 @@ def generate_venue_map(
     for s in truth.shops:
         draw.polygon([tuple(p) for p in warp(np.array(s.polygon))], fill=(236, 234, 228), outline=(220, 218, 212))
     font_path = cjk_font_path()
-    font = ImageFont.truetype(font_path, 30) if font_path else ImageFont.load_default()
-    r = 16.0
+    font = ImageFont.truetype(font_path, 38) if font_path else ImageFont.load_default()
+    r = 18.0
+    # pins first, then labels placed where they collide with no pin or label
+    tips = [(float(np.clip(x, 40, warp.size[0] - 40)), float(np.clip(y, 80, warp.size[1] - 10))) for x, y in positions]
+    heads = [_pin(draw, tip, r) for tip in tips]
+    taken = [(hx - r - 3, hy - r - 3, hx + r + 3, tip[1] + 1) for (hx, hy), tip in zip(heads, tips)]
     landmarks = []
-    for k, (lid, name, (x, y)) in enumerate(zip(ids, names, positions)):
-        x = float(np.clip(x, 40, warp.size[0] - 40))
-        y = float(np.clip(y, 70, warp.size[1] - 10))
-        head = _pin(draw, (x, y), r)
+    for lid, name, tip, (hx, hy) in zip(ids, names, tips, heads):
         tw = draw.textlength(name, font=font)
-        left = x + tw + 2 * r + 10 > warp.size[0]
-        tx = head[0] - r - 8 - tw if left else head[0] + r + 8
-        draw.text((tx, head[1]), name, font=font, fill=(20, 20, 20), anchor="lm", stroke_width=3, stroke_fill=(255, 255, 255))
-        bx0, by0, bx1, by1 = draw.textbbox((tx, head[1]), name, font=font, anchor="lm")
-        landmarks.append(Landmark(lid, name, (round(x, 2), round(y, 2)), (bx0, by0, bx1, by1)))
+        th = font.size * 1.2
+        width = warp.size[0]
+        centred = float(np.clip(hx - tw / 2, 2, width - tw - 2))
+        options = [  # right, left, above, below the pin (anchor: left-middle)
+            (hx + r + 8, hy), (hx - r - 8 - tw, hy), (centred, hy - r - th / 2 - 6), (centred, tip[1] + th / 2 + 4),
+        ]
+        def box(o):
+            return (o[0], o[1] - th / 2, o[0] + tw, o[1] + th / 2)
+        def clash(b):
+            inside = b[0] >= 0 and b[1] >= 0 and b[2] <= warp.size[0] and b[3] <= warp.size[1]
+            overlap = sum(max(0, min(b[2], t[2]) - max(b[0], t[0])) * max(0, min(b[3], t[3]) - max(b[1], t[1])) for t in taken)
+            return overlap + (0 if inside else 1e9)
+        tx, ty = min(options, key=lambda o: clash(box(o)))
+        draw.text((tx, ty), name, font=font, fill=(20, 20, 20), anchor="lm", stroke_width=3, stroke_fill=(255, 255, 255))
+        bbox = draw.textbbox((tx, ty), name, font=font, anchor="lm")
+        taken.append(box((tx, ty)))
+        landmarks.append(Landmark(lid, name, (round(tip[0], 2), round(tip[1], 2)), tuple(float(v) for v in bbox)))
     if out_png is not None:
         img.save(out_png)
     return VenueMap(

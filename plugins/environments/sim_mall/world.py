@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,6 +46,7 @@ class SensorSpec:
     height: int = 480
     hfov_deg: float = 70.5
     camera_height: float = 1.1
+    camera_pitch_deg: float = 12.0  # tilted up: shop signs hang 2-4 m high
     lidar_height: float = 0.9
     lidar_channels: int = 16
     lidar_azimuth_steps: int = 512
@@ -151,8 +153,10 @@ class MallWorld:
         robot.add_geom(name="robot_base", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[robot_radius, 0.25, 0],
                        pos=[0, 0, 0.25], rgba=[0.2, 0.2, 0.2, 1], group=ROBOT_GROUP)
         fovy = math.degrees(2 * math.atan(math.tan(math.radians(sensors.hfov_deg) / 2) * sensors.height / sensors.width))
-        # MuJoCo cameras look along -z with y up; x forward on the robot
-        robot.add_camera(name="rgbd", pos=[0.2, 0, sensors.camera_height], fovy=fovy, xyaxes=[0, -1, 0, 0, 0, 1])
+        # MuJoCo cameras look along -z with y up; the robot's x is forward, pitched up
+        pitch = math.radians(sensors.camera_pitch_deg)
+        robot.add_camera(name="rgbd", pos=[0.2, 0, sensors.camera_height], fovy=fovy,
+                         xyaxes=[0, -1, 0, -math.sin(pitch), 0, math.cos(pitch)])
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         self.robot_body = self.model.body("robot").id
@@ -321,15 +325,18 @@ class MallWorld:
         if free.is_empty or count <= 0:
             return peds
         x0, y0, x1, y1 = free.bounds
-        for _ in range(400 * count):
+        for _ in range(200 * count):
             if len(peds) >= count:
                 break
             a = (rng.uniform(x0, x1), rng.uniform(y0, y1))
-            b = (rng.uniform(x0, x1), rng.uniform(y0, y1))
-            seg = LineString([a, b])
-            if seg.length < 6.0 or not free.contains(seg) or not free.contains(Point(a)):
+            if not free.contains(Point(a)):
                 continue
-            peds.append(Pedestrian(a, b, float(rng.uniform(0.9, 1.4)), float(rng.uniform(0, 2 * seg.length))))
+            heading = rng.uniform(0, 2 * math.pi)
+            for length in (25.0, 15.0, 10.0, 6.0):  # the longest straight walk that stays free
+                b = (a[0] + length * math.cos(heading), a[1] + length * math.sin(heading))
+                if free.contains(LineString([a, b])):
+                    peds.append(Pedestrian(a, b, float(rng.uniform(0.9, 1.4)), float(rng.uniform(0, 2 * length))))
+                    break
         for k, ped in enumerate(peds):
             body = spec.worldbody.add_body(name=f"ped{k}", mocap=True, pos=[ped.start[0], ped.start[1], 0])
             shirt = [float(c) for c in rng.uniform(0.1, 0.9, 3)] + [1.0]
@@ -471,6 +478,8 @@ class _Renderer:
         extent = model.stat.extent
         self.near = model.vis.map.znear * extent
         self.far = model.vis.map.zfar * extent
+        # free the GL context before interpreter shutdown tears down its bindings
+        self._finalizer = weakref.finalize(self, _free_gl, self.context, self.gl)
 
     def render(self, data, camera_id: int, segmentation: bool):
         mujoco = _mujoco()
@@ -505,11 +514,12 @@ class _Renderer:
         return rgb, depth, seg
 
     def close(self) -> None:
+        self._finalizer()
+
+
+def _free_gl(context, gl) -> None:
+    for resource in (context, gl):
         try:
-            self.context.free()
-        except Exception:  # noqa: BLE001
-            pass
-        try:
-            self.gl.free()
-        except Exception:  # noqa: BLE001
+            resource.free()
+        except Exception:  # noqa: BLE001 - already freed
             pass

@@ -1,0 +1,291 @@
+"""The simulated mall: worlds, sensors, ground truth, robot, venue maps, bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from rapidfuzz import fuzz
+
+from sigframe import default_registry
+from sigframe.errors import InputError
+from sigframe.types import PathCommand, Pose2D, VelocityCommand
+
+SimMall = default_registry().get("environment", "sim-mall").cls
+
+
+def make(**world):
+    params = {"world": {"source": "scene1", "pedestrians": 0, **world}}
+    if world.get("source", "scene1") not in ("scene1", "scene2"):
+        params["venue_map"] = {"source": "generated"}
+    return SimMall(SimMall.Params(**params))
+
+
+@pytest.fixture(scope="module")
+def scene1():
+    env = make()
+    env.reset(0)
+    yield env
+    env.close()
+
+
+def facing(sign, dist, angle_deg=0.0):
+    """A pose ``dist`` m from ``sign``, ``angle_deg`` off its normal, looking at it."""
+    x, y, _ = sign.centre
+    a = math.atan2(sign.normal[1], sign.normal[0]) + math.radians(angle_deg)
+    px, py = x + dist * math.cos(a), y + dist * math.sin(a)
+    return Pose2D(px, py, math.atan2(y - py, x - px))
+
+
+def test_paper_scene_worlds_have_the_map_names():
+    env = make(source="scene2")
+    try:
+        env.reset(0)
+        assert sorted(s.name for s in env.truth().shops) == sorted(
+            ["泰潮", "CHIMAC", "Circle K", "樂膳", "川濃", "大快活", "譚仔", "楠天", "華御結"])
+        # laid out at the paper's scale: a mall of about a hundred metres
+        xs = [p[0] for p in env.truth().walkable[0]]
+        assert 80 < max(xs) - min(xs) < 200
+        vm = env.venue_map()
+        assert vm.frame == "image" and sorted(vm.names) == sorted(s.name for s in env.truth().shops)
+    finally:
+        env.close()
+
+
+def test_caserne_world_builds_all_33_shops(venues):
+    env = make(source="osm", osm_path=str(venues / "caserne.geojson"), osm_level=0)
+    try:
+        env.reset(0)
+        truth = env.truth()
+        assert len(truth.shops) == 33
+        assert all(sum(1 for s in truth.signs if s.shop_id == shop.id and s.is_landmark) >= 1 for shop in truth.shops)
+        assert "OpenStreetMap" in truth.attribution
+    finally:
+        env.close()
+
+
+def test_procedural_world_is_seeded():
+    a, b, c = make(source="procedural", shops=10, seed=3), make(source="procedural", shops=10, seed=3), make(source="procedural", shops=10, seed=4)
+    try:
+        names = lambda e: [s.name for s in e.truth().shops]  # noqa: E731
+        for e in (a, b, c):
+            e.reset(0)
+        assert len(names(a)) == 10 and names(a) == names(b) and names(a) != names(c)
+        assert np.array_equal(a.reset(1).rgb, b.reset(1).rgb)  # the same seed gives identical frames
+    finally:
+        for e in (a, b, c):
+            e.close()
+
+
+def test_observation_shapes_and_sensor_models(scene1):
+    obs = scene1.reset(0)
+    assert obs.rgb.shape == (480, 640, 3) and obs.rgb.dtype == np.uint8
+    assert obs.depth.shape == (480, 640)
+    finite = obs.depth[np.isfinite(obs.depth)]
+    assert finite.min() >= 0.3 and finite.max() <= 20.0  # D455 range; beyond is NaN
+    assert obs.intrinsics.hfov_deg == pytest.approx(70.5)
+    assert obs.lidar_points.shape[1] == 3 and len(obs.lidar_points) > 1000
+    # LiDAR hits stay inside the mall's walls (plus range noise)
+    r = np.linalg.norm(obs.lidar_points[:, :2], axis=1)
+    assert r.max() < 120
+
+
+def test_ground_truth_visibility_matches_the_camera(scene1):
+    sign = scene1.truth().landmark_signs[0]
+    scene1.set_pose(facing(sign, 4.0))
+    visible = scene1.visible_signs(min_pixels=50)
+    assert sign.id in visible and visible[sign.id] > 2000
+    # the sign's centre projects where the segmentation shows it, at the right depth
+    obs = scene1.set_pose(facing(sign, 4.0))
+    cam_T_world = np.linalg.inv(obs.world_T_camera)
+    p = cam_T_world @ np.array([*sign.centre, 1.0])
+    assert p[2] == pytest.approx(4.0, abs=0.6)  # in front, about 4 m along the (pitched) optical axis
+    K = obs.intrinsics.matrix()
+    u, v, _ = (K @ p[:3]) / p[2]
+    assert 0 <= u < 640 and 0 <= v < 480
+    assert obs.depth[int(v), int(u)] == pytest.approx(p[2], abs=0.3)
+    # looking away: not visible
+    away = facing(sign, 4.0)
+    scene1.set_pose(Pose2D(away.x, away.y, away.yaw + math.pi))
+    assert sign.id not in scene1.visible_signs(min_pixels=1)
+
+
+def _plain(text: str) -> str:
+    import unicodedata
+
+    decomposed = unicodedata.normalize("NFKD", text)
+    return "".join(ch for ch in decomposed if not unicodedata.combining(ch) and not ch.isspace()).casefold()
+
+
+def _read_rate(env, dist, angle):
+    """Share of shop signs PP-OCR reads (>= 80% similar) from ``dist`` sign-widths-to-fill-the-view."""
+    from sigframe.ocr import read_text
+
+    hits = []
+    fill = 2 * math.tan(math.radians(70.5 / 2))  # view width per metre of distance
+    for sign in env.truth().landmark_signs:
+        d = dist * max(4.0, 1.2 * sign.width / fill)  # near: the whole sign in view
+        try:
+            obs = env.set_pose(facing(sign, d, angle))
+        except InputError:
+            continue
+        texts = read_text(obs.rgb[..., ::-1])
+        best = max((fuzz.ratio(_plain(t.text), _plain(sign.text)) for t in texts), default=0)
+        hits.append(best >= 80)
+    return float(np.mean(hits)), len(hits)
+
+
+def test_signs_are_legible_close_and_head_on_and_degrade_with_distance_and_angle():
+    env = make(source="procedural", shops=12, seed=1)
+    try:
+        env.reset(0)
+        close, n_close = _read_rate(env, 1.0, 0)
+        far, n_far = _read_rate(env, 6.0, 0)
+        oblique, n_obl = _read_rate(env, 1.0, 72)
+        assert n_close >= 8
+        assert close >= 0.5, close  # PP-OCR reads most generated signs up close
+        assert far < close and oblique < close, (close, far, oblique)
+    finally:
+        env.close()
+
+
+def test_robot_stops_at_walls_and_respects_speed_limit(scene1):
+    obs = scene1.reset(0)
+    start = scene1.true_pose()
+    obs = scene1.step(VelocityCommand(5.0, 0.0), 1.0)  # asks for 5 m/s: gets 0.8
+    moved = math.hypot(scene1.true_pose().x - start.x, scene1.true_pose().y - start.y)
+    assert moved <= 0.8 + 1e-6
+    for _ in range(100):  # drive straight for 100 s: into a wall, never through it
+        obs = scene1.step(VelocityCommand(0.8, 0.0), 1.0)
+    pose = scene1.true_pose()
+    assert scene1.world.clearance(pose.x, pose.y) >= 0.3
+    assert obs.meta["bumped"]
+
+
+def test_path_command_reaches_a_waypoint(scene1):
+    scene1.reset(0)
+    p = scene1.true_pose()
+    goal = (p.x + 2.0 * math.cos(p.yaw), p.y + 2.0 * math.sin(p.yaw))
+    for _ in range(20):
+        scene1.step(PathCommand((goal,)), 0.5)
+    q = scene1.true_pose()
+    assert math.hypot(q.x - goal[0], q.y - goal[1]) < 0.3
+
+
+def test_pedestrians_walk_and_are_seen_by_lidar():
+    env = make(source="scene2", pedestrians=6)
+    try:
+        env.reset(0)
+        world = env.world
+        ped = world.pedestrians[0]
+        a, b = ped.position(0.0), ped.position(2.0)
+        assert math.hypot(b[0] - a[0], b[1] - a[1]) > 1.0
+        # stand 3 m from the pedestrian, with a line of sight, and scan
+        x, y, heading = ped.position(0.0)
+        for ang in np.linspace(0, 2 * math.pi, 12, endpoint=False):
+            rx, ry = x + 3 * math.cos(ang), y + 3 * math.sin(ang)
+            if world.clearance(rx, ry) > 0.5:
+                break
+        world.set_state(0.0, Pose2D(rx, ry, 0.0))
+        pts = world.lidar_scan(Pose2D(rx, ry, 0.0))
+        d = np.hypot(pts[:, 0] - (x - rx), pts[:, 1] - (y - ry))
+        assert np.sum(d < 0.35) > 5  # returns off the person
+    finally:
+        env.close()
+
+
+def test_generated_venue_map_round_trips_through_the_parser(tmp_path, scene1):
+    from sigframe.venue.image_map import parse_venue_image
+
+    env = make(source="procedural", shops=10, seed=2)
+    try:
+        env.reset(0)
+        vm = env.write_venue_map(tmp_path / "map.png")
+        parsed = parse_venue_image(tmp_path / "map.png")
+        # OCR may drop a space ("& Co" -> "&Co"): compare names without whitespace
+        truth = {"".join(lm.name.split()): lm.position for lm in vm.landmarks}
+        got = {"".join(lm.name.split()): lm.position for lm in parsed.landmarks}
+        assert set(got) == set(truth)
+        assert max(math.dist(got[n], truth[n]) for n in truth) < 8.0
+    finally:
+        env.close()
+
+
+def test_sign_fonts_are_disjoint_from_prior_fonts():
+    from sigframe.fonts import PRIOR_FONT_PACKAGES
+    from sigframe_plugins.environments.sim_mall.signs import SIGN_FONTS, sign_fonts
+
+    assert not {p.lower() for p, *_ in SIGN_FONTS} & {p.lower() for p in PRIOR_FONT_PACKAGES}
+    assert len(sign_fonts()) == len(SIGN_FONTS)  # every listed font is installed
+
+
+# ---------------------------------------------------------------- bad input
+
+
+def test_start_pose_inside_a_wall(scene1):
+    env = SimMall(SimMall.Params(world={"source": "scene1", "pedestrians": 0}, robot={"start": (1000.0, 0.0, 0.0)}))
+    with pytest.raises(InputError, match=r"robot.start: \(1000, 0\) is outside the walkable space"):
+        env.reset(0)
+
+
+def test_missing_sign_image(tmp_path):
+    (tmp_path / "names.csv").write_text("file,name\nnope.png,Briketenia\n")
+    env = make(sign_images=str(tmp_path))
+    with pytest.raises(InputError, match="nope.png: sign image for 'Briketenia'"):
+        env.reset(0)
+
+
+def test_user_sign_image_replaces_the_generated_one(tmp_path):
+    import cv2
+
+    img = np.full((200, 600, 3), 255, np.uint8)
+    cv2.putText(img, "Briketenia", (20, 130), cv2.FONT_HERSHEY_SIMPLEX, 2.6, (0, 0, 0), 7)
+    cv2.imwrite(str(tmp_path / "Briketenia.png"), img)
+    env = make(sign_images=str(tmp_path))
+    try:
+        env.reset(0)
+        sign = next(s for s in env.truth().landmark_signs if s.text == "Briketenia")
+        assert sign.style == "user:Briketenia.png"
+    finally:
+        env.close()
+
+
+def _geojson(tmp_path, features):
+    path = tmp_path / "m.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    return path
+
+
+def _poly(props, x0, y0, x1, y1):
+    k = 1e-5  # ~1 m
+    ring = [[x0 * k, y0 * k], [x1 * k, y0 * k], [x1 * k, y1 * k], [x0 * k, y1 * k], [x0 * k, y0 * k]]
+    return {"type": "Feature", "properties": props, "geometry": {"type": "Polygon", "coordinates": [ring]}}
+
+
+def test_level_with_no_rooms(tmp_path):
+    path = _geojson(tmp_path, [_poly({"indoor": "corridor", "level": "0"}, 0, 0, 30, 6)])
+    env = make(source="osm", osm_path=str(path), osm_level=0)
+    with pytest.raises(InputError, match="level 0 has no rooms"):
+        env.reset(0)
+
+
+def test_overlapping_degenerate_and_tiny_rooms_are_handled(tmp_path, caplog):
+    bowtie = {"type": "Feature", "properties": {"indoor": "room", "level": "0", "name": "Bow", "shop": "x"},
+              "geometry": {"type": "Polygon", "coordinates": [[[0, 7e-5], [8e-5, 14e-5], [8e-5, 7e-5], [0, 14e-5], [0, 7e-5]]]}}
+    path = _geojson(tmp_path, [
+        _poly({"indoor": "corridor", "level": "0"}, 0, 0, 40, 6),
+        _poly({"indoor": "room", "level": "0", "name": "Alpha", "shop": "x"}, 10, 6, 20, 14),
+        _poly({"indoor": "room", "level": "0", "name": "Beta", "shop": "x"}, 15, 6, 26, 14),  # overlaps Alpha
+        _poly({"indoor": "room", "level": "0", "name": "Speck", "shop": "x"}, 30, 6, 30.5, 6.5),  # tiny
+        bowtie,
+    ])
+    env = make(source="osm", osm_path=str(path), osm_level=0)
+    try:
+        env.reset(0)
+        names = sorted(s.name for s in env.truth().shops)
+        assert "Alpha" in names and "Beta" in names  # overlapping rooms both keep a front
+        assert "Speck" not in names and "skipped" in caplog.text
+    finally:
+        env.close()
