@@ -34,7 +34,8 @@ class MapDistortion:
 class MapWarp:
     """world (m) -> map (px): a smooth warp, then a similarity fitted to the picture."""
 
-    def __init__(self, fit_points: np.ndarray, rng: np.random.Generator, d: MapDistortion) -> None:
+    def __init__(self, fit_points: np.ndarray, rng: np.random.Generator, d: MapDistortion,
+                 labels: np.ndarray | None = None, label_gap_px: float = 110.0, max_width_px: int = 4000) -> None:
         fit_points = np.asarray(fit_points, dtype=float)
         lo, hi = fit_points.min(axis=0), fit_points.max(axis=0)
         extent = float(max(hi[0] - lo[0], hi[1] - lo[1], 1.0))
@@ -46,10 +47,16 @@ class MapWarp:
         raw = self(fit_points)  # scale 1, no offset: fit the picture around it
         rlo, rhi = raw.min(axis=0), raw.max(axis=0)
         margin = 0.1
-        self.scale = d.width_px * (1 - 2 * margin) / max(rhi[0] - rlo[0], 1e-6)
+        span = max(rhi[0] - rlo[0], 1e-6)
+        width = d.width_px
+        if labels is not None and len(labels) > 1:  # dense venues get a bigger picture, as real maps zoom
+            raw_labels = self(labels)
+            nn = np.sort(np.linalg.norm(raw_labels[:, None] - raw_labels[None], axis=2), axis=1)[:, 1]
+            width = int(np.clip(label_gap_px / max(float(np.median(nn)), 1e-6) * span / (1 - 2 * margin), d.width_px, max_width_px))
+        self.scale = width * (1 - 2 * margin) / span
         height = int((rhi[1] - rlo[1]) * self.scale / (1 - 2 * margin)) + 1
-        self.size = (d.width_px, max(height, int(0.4 * d.width_px)))
-        self.offset = np.array([d.width_px * margin, (self.size[1] - (rhi[1] - rlo[1]) * self.scale) / 2]) - rlo * self.scale
+        self.size = (width, max(height, int(0.4 * width)))
+        self.offset = np.array([width * margin, (self.size[1] - (rhi[1] - rlo[1]) * self.scale) / 2]) - rlo * self.scale
 
     def __call__(self, pts: np.ndarray) -> np.ndarray:
         pts = np.atleast_2d(np.asarray(pts, dtype=float))
@@ -78,9 +85,11 @@ def generate_venue_map(
     """The distorted venue map (frame "image", pixels) and, with ``out_png``, its picture."""
     from shapely.geometry import Polygon
 
-    warp = MapWarp(np.array([p for ring in truth.walkable for p in ring]), rng, d)
-    shops = [s for s in truth.shops if rng.random() >= d.drop_rate]
-    positions = warp(np.array([Polygon(s.polygon).representative_point().coords[0] for s in shops]))
+    centres = np.array([Polygon(s.polygon).representative_point().coords[0] for s in truth.shops])
+    warp = MapWarp(np.array([p for ring in truth.walkable for p in ring]), rng, d, labels=centres)
+    keep = [rng.random() >= d.drop_rate for _ in truth.shops]
+    shops = [s for s, k in zip(truth.shops, keep) if k]
+    positions = warp(centres[np.array(keep, dtype=bool)]) if shops else np.zeros((0, 2))
     positions += rng.normal(0, d.jitter_px, positions.shape)
     names = [s.name for s in shops]
     ids = [s.id for s in shops]
