@@ -240,7 +240,8 @@ def sim_show_cmd(config: Path, out: Path | None, venue_png: Path | None, overrid
             if writer is None:
                 raise SigframeError(f"environment {cfg.component(Kind.ENVIRONMENT).info.name!r} cannot draw its venue map")
             venue_png.parent.mkdir(parents=True, exist_ok=True)
-            writer(venue_png)
+            writer(venue_png).write_json(venue_png.with_suffix(".json"))
     finally:
         env.close()
-    click.echo(f"wrote {out}" + (f" and {venue_png}" if venue_png else ""))
+    extra = f" and {venue_png} (+ .json)" if venue_png else ""
+    click.echo(f"wrote {out}{extra}")

@@ -289,3 +289,12 @@ def test_overlapping_degenerate_and_tiny_rooms_are_handled(tmp_path, caplog):
         assert "Speck" not in names and "skipped" in caplog.text
     finally:
         env.close()
+
+
+def test_grand_place_level1_world(venues):
+    env = make(source="osm", osm_path=str(venues / "grand-place.geojson"), osm_level=1)
+    try:
+        env.reset(0)
+        assert len(env.truth().shops) >= 90  # 97 shop rooms on level 1
+    finally:
+        env.close()
