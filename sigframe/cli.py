@@ -245,3 +245,34 @@ def sim_show_cmd(config: Path, out: Path | None, venue_png: Path | None, overrid
         env.close()
     extra = f" and {venue_png} (+ .json)" if venue_png else ""
     click.echo(f"wrote {out}{extra}")
+
+
+# ---------------------------------------------------------------- bench
+
+
+@main.group("bench")
+def bench_grp() -> None:
+    """Benchmarks in the paper's layout (Table II)."""
+
+
+@bench_grp.command("recall")
+@click.option("--dataset", type=click.Path(path_type=Path), default=None,
+              help="dataset folder (labels.csv); default: render the paper's protocol in the simulated mall")
+@click.option("--config", "configs", multiple=True, type=click.Path(path_type=Path),
+              help="method configs (spotter, generator, recognizer); default: Table II's methods")
+@click.option("--out", "out", required=True, type=click.Path(path_type=Path))
+@click.option("--shops", default=18, show_default=True, help="protocol: shops in the simulated mall")
+@click.option("--views", default=5, show_default=True, help="protocol: views per shop")
+@click.option("--seed", default=0, show_default=True)
+def bench_recall_cmd(dataset: Path | None, configs: tuple[Path, ...], out: Path, shops: int, views: int, seed: int) -> None:
+    """Recall@1/@2, prior-building time and frames/s of each recognizer (Table II)."""
+    from .bench_recall import method_configs, read_dataset, render_protocol_dataset, run_recall, write_report
+
+    source = str(dataset) if dataset else f"simulated: procedural mall, {shops} shops x {views} views, seed {seed}"
+    if dataset is None:
+        dataset = render_protocol_dataset(out / "dataset", shops=shops, views_per_shop=views, seed=seed)
+    items, names = read_dataset(dataset)
+    methods = method_configs(list(configs) or None)
+    results = run_recall(items, names, methods)
+    write_report(results, {"source": source, "views": len(items), "names": len(names), "path": str(dataset)}, out)
+    click.echo((out / "table.md").read_text(encoding="utf-8"), nl=False)

@@ -7,11 +7,14 @@ directly; their interface is added with their first implementation.
 from __future__ import annotations
 
 import abc
-from typing import ClassVar
+from typing import ClassVar, Collection, Sequence
 
 from .registry import Component, Kind
+from .signage import Match, TextEvidence, TextInstance
 from .truth import WorldTruth
-from .types import Observation, PathCommand, Pose2D, VelocityCommand
+import numpy as np
+
+from .types import Observation, PathCommand, Pose2D, TextRegion, VelocityCommand
 from .venue.model import VenueMap
 from .venue.topology import LandmarkRoute
 
@@ -81,3 +84,74 @@ class Environment(Component, abc.ABC):
 
     def close(self) -> None:
         """Release renderers and other resources."""
+
+
+class Spotter(Component, abc.ABC):
+    """Scene-text spotter phi: text regions of an image and their latent features (paper IV-B)."""
+
+    kind: ClassVar[Kind] = Kind.SPOTTER
+
+    @property
+    @abc.abstractmethod
+    def feature_key(self) -> str:
+        """Identifies the model and feature layout: prior caches are keyed by it."""
+
+    @abc.abstractmethod
+    def spot(self, rgb: np.ndarray) -> list[TextRegion]:
+        """Every text region of an RGB uint8 image; [] for an image with no text."""
+
+
+class Generator(Component, abc.ABC):
+    """Turns a landmark name into prior sign images o' (paper IV-B, offline stage)."""
+
+    kind: ClassVar[Kind] = Kind.GENERATOR
+
+    @property
+    @abc.abstractmethod
+    def cache_key(self) -> str:
+        """Identifies the generator and its settings: prior caches are keyed by it."""
+
+    @abc.abstractmethod
+    def generate(self, name: str) -> list[np.ndarray]:
+        """Prior images (RGB uint8) showing ``name``; an error names what is missing."""
+
+
+class Recognizer(Component, abc.ABC):
+    """Text instance -> landmark name (paper IV-B, Eq. 1).
+
+    ``prepare`` is the offline stage (prior pools from the venue's names);
+    ``rank`` scores the candidates, restricted by the caller to NN(G, tau, h).
+    A name is recognised when its score >= ``params.gamma_recall``.
+    """
+
+    kind: ClassVar[Kind] = Kind.RECOGNIZER
+
+    @abc.abstractmethod
+    def prepare(self, names: Sequence[str], spotter: Spotter | None, generator: Generator | None) -> None:
+        """Build whatever the candidate names need (priors, text embeddings)."""
+
+    @abc.abstractmethod
+    def rank(self, evidence: TextEvidence, candidates: Collection[str] | None = None) -> list[Match]:
+        """Candidates by decreasing score (all prepared names when ``candidates`` is None)."""
+
+    def recognise(self, evidence: TextEvidence, candidates: Collection[str] | None = None) -> Match | None:
+        """The best match if it clears gamma_recall, else None."""
+        ranked = self.rank(evidence, candidates)
+        if ranked and ranked[0].score >= self.params.gamma_recall:
+            return ranked[0]
+        return None
+
+
+class Fusion(Component, abc.ABC):
+    """2D-to-3D text-instance fusion into the text bank B (paper IV-B, Eq. 2)."""
+
+    kind: ClassVar[Kind] = Kind.FUSION
+
+    @abc.abstractmethod
+    def integrate(self, regions: Sequence[TextRegion], obs: Observation) -> list[TextInstance]:
+        """Project this frame's regions to 3D, merge them into the bank; the instances they touched."""
+
+    @property
+    @abc.abstractmethod
+    def instances(self) -> list[TextInstance]:
+        """Every instance of the bank."""

@@ -98,3 +98,32 @@ class PathCommand:
     """Follow these (x, y) waypoints, in the world frame, with the platform's controller."""
 
     waypoints: tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
+class TextRegion:
+    """One text region a spotter found in an image (paper IV-B: r^2D and its feature e^2D).
+
+    ``quad`` (4, 2) image pixels, clockwise from top-left; ``text``/``score``
+    the spotter's own reading (used by OCR baselines only); ``feature`` the
+    L2-normalised latent descriptor before the recognition head; ``char_probs``
+    the time-averaged character posterior (a soft bag of characters).
+    """
+
+    quad: np.ndarray
+    text: str
+    score: float
+    det_score: float
+    feature: np.ndarray
+    char_probs: np.ndarray | None = None
+
+    @property
+    def box(self) -> tuple[float, float, float, float]:
+        x0, y0 = self.quad.min(axis=0)
+        x1, y1 = self.quad.max(axis=0)
+        return float(x0), float(y0), float(x1), float(y1)
+
+    @property
+    def area(self) -> float:
+        x0, y0, x1, y1 = self.box
+        return (x1 - x0) * (y1 - y0)

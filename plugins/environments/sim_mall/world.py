@@ -209,7 +209,7 @@ class MallWorld:
         sides = [normal, (-normal[0], -normal[1])] if double_sided else [normal]
         for k, n in enumerate(sides):
             gname = f"{name}_{k}"
-            offset = 0.011 * k
+            offset = 0.025 * k  # back to back, never overlapping (z-fighting)
             spec.worldbody.add_geom(
                 name=gname, type=mujoco.mjtGeom.mjGEOM_BOX, material=mat.name,
                 size=[width / 2, 0.01, height / 2],

@@ -1,0 +1,174 @@
+"""2D-to-3D text-instance fusion (paper IV-B, after OVIR-3D; Eq. 2)."""
+
+from __future__ import annotations
+
+import logging
+from typing import ClassVar, Sequence
+
+import numpy as np
+from pydantic import Field
+
+from sigframe import hookimpl
+from sigframe.components import Fusion
+from sigframe.registry import Params
+from sigframe.signage import TextInstance
+from sigframe.types import Observation, TextRegion
+
+log = logging.getLogger(__name__)
+
+
+def region_centre_3d(region: TextRegion, obs: Observation, min_valid: int = 3) -> np.ndarray | None:
+    """r^3D: the region's centre back-projected with the median valid depth inside it (world frame).
+
+    None where the region has fewer than ``min_valid`` finite, positive depths
+    (NaN, zero or out-of-range depth, or a depth dropout).
+    """
+    if obs.depth is None:
+        return None
+    h, w = obs.depth.shape
+    x0, y0, x1, y1 = region.box
+    # the inner half of the box: its border often straddles the sign's edge
+    cx, cy, hw, hh = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 4, (y1 - y0) / 4
+    i0, i1 = int(np.clip(cy - hh, 0, h - 1)), int(np.clip(cy + hh, 0, h - 1)) + 1
+    j0, j1 = int(np.clip(cx - hw, 0, w - 1)), int(np.clip(cx + hw, 0, w - 1)) + 1
+    patch = obs.depth[i0:i1, j0:j1]
+    valid = patch[np.isfinite(patch) & (patch > 0)]
+    if valid.size < min_valid:
+        return None
+    z = float(np.median(valid))
+    K = obs.intrinsics
+    p_cam = np.array([(cx - K.cx) / K.fx * z, (cy - K.cy) / K.fy * z, z, 1.0])
+    return (obs.world_T_camera @ p_cam)[:3]
+
+
+def _instance(k: int, region: TextRegion, centre: np.ndarray, obs: Observation) -> TextInstance:
+    cam = obs.world_T_camera[:3, 3]
+    d = centre[:2] - cam[:2]
+    n = -d / (np.linalg.norm(d) or 1.0)  # from the sign back towards where it was read
+    return TextInstance(k, centre, region.feature.astype(np.float32).copy(),
+                        None if region.char_probs is None else region.char_probs.astype(np.float32).copy(),
+                        1, [(region.text, region.score)], n, obs.t, obs.t, region.area)
+
+
+class Ovir3dFusion(Fusion):
+    """Fuse regions into the 3D text bank: cos(e2D, e3D) > gamma_s and d < gamma_d (paper IV-B, Eq. 2).
+
+    A new region joins the most similar instance that passes both tests
+    (running mean of features, centroid averaged); otherwise it starts a new
+    instance. Every ``merge_every`` frames instances are merged pairwise by the
+    same tests, and instances seen once and not again for ``stale_s`` seconds
+    are dropped (the bank's periodic merge and filter).
+    """
+
+    name: ClassVar[str] = "ovir3d"
+
+    class Params(Params):
+        gamma_s: float = Field(0.5, ge=-1, le=1, description="Table I gamma_s: feature cosine threshold")
+        gamma_d: float = Field(3.0, gt=0, description="Table I gamma_d: centroid distance threshold (m)")
+        merge_every: int = Field(10, ge=1, description="frames between bank-wide merges")
+        stale_s: float = Field(60.0, gt=0, description="single-view instances older than this are dropped")
+        min_region_px: float = Field(120.0, ge=0, description="regions smaller than this (px^2) are ignored")
+
+    def __init__(self, params=None) -> None:
+        super().__init__(params)
+        self._bank: list[TextInstance] = []
+        self._next_id = 0
+        self._frames = 0
+        self.skipped_no_depth = 0
+
+    @property
+    def instances(self) -> list[TextInstance]:
+        return list(self._bank)
+
+    def _similar(self, feature: np.ndarray, centre: np.ndarray, inst: TextInstance) -> float | None:
+        e = inst.feature / (np.linalg.norm(inst.feature) or 1.0)
+        cos = float(e @ feature)
+        if cos > self.params.gamma_s and float(np.linalg.norm(inst.centroid - centre)) < self.params.gamma_d:
+            return cos
+        return None
+
+    def integrate(self, regions: Sequence[TextRegion], obs: Observation) -> list[TextInstance]:
+        touched: dict[int, TextInstance] = {}
+        for region in regions:
+            if region.area < self.params.min_region_px:
+                continue
+            centre = region_centre_3d(region, obs)
+            if centre is None:
+                self.skipped_no_depth += 1
+                continue
+            new = _instance(self._next_id, region, centre, obs)
+            best, best_cos = None, -2.0
+            for inst in self._bank:
+                cos = self._similar(region.feature, centre, inst)
+                if cos is not None and cos > best_cos:
+                    best, best_cos = inst, cos
+            if best is None:
+                self._bank.append(new)
+                self._next_id += 1
+                touched[new.id] = new
+            else:
+                best.absorb(new)
+                touched[best.id] = best
+        self._frames += 1
+        if self._frames % self.params.merge_every == 0:
+            self._merge_and_filter(obs.t)
+        alive = {i.id for i in self._bank}
+        return [i for i in touched.values() if i.id in alive]
+
+    def _merge_and_filter(self, t: float) -> None:
+        merged = True
+        while merged:
+            merged = False
+            for a in range(len(self._bank)):
+                for b in range(a + 1, len(self._bank)):
+                    ia, ib = self._bank[a], self._bank[b]
+                    e = ib.feature / (np.linalg.norm(ib.feature) or 1.0)
+                    if self._similar(e, ib.centroid, ia) is not None:
+                        ia.absorb(ib)
+                        del self._bank[b]
+                        merged = True
+                        break
+                if merged:
+                    break
+        self._bank = [i for i in self._bank if i.n > 1 or t - i.last_seen <= self.params.stale_s]
+
+
+class SingleViewFusion(Fusion):
+    """Ablation of 2D-to-3D fusion: every region is its own instance, recognised from one view.
+
+    Regions are still placed in 3D (for the signage map), but nothing is merged
+    or remembered across frames.
+    """
+
+    name: ClassVar[str] = "single-view"
+
+    class Params(Params):
+        min_region_px: float = Field(120.0, ge=0)
+
+    def __init__(self, params=None) -> None:
+        super().__init__(params)
+        self._last: list[TextInstance] = []
+        self._next_id = 0
+
+    @property
+    def instances(self) -> list[TextInstance]:
+        return list(self._last)
+
+    def integrate(self, regions: Sequence[TextRegion], obs: Observation) -> list[TextInstance]:
+        out = []
+        for region in regions:
+            if region.area < self.params.min_region_px:
+                continue
+            centre = region_centre_3d(region, obs)
+            if centre is None:
+                continue
+            out.append(_instance(self._next_id, region, centre, obs))
+            self._next_id += 1
+        self._last = out
+        return out
+
+
+@hookimpl
+def sigframe_register_components(registry) -> None:
+    for cls in (Ovir3dFusion, SingleViewFusion):
+        registry.add(cls)

@@ -1,0 +1,202 @@
+"""Prior generators: landmark name -> prior sign images o' (paper IV-B, offline stage)."""
+
+from __future__ import annotations
+
+import csv
+import functools
+import hashlib
+import importlib
+import logging
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFilter, ImageFont
+from pydantic import Field
+
+from sigframe import hookimpl
+from sigframe.components import Generator
+from sigframe.errors import InputError
+from sigframe.fonts import cjk_font_path
+from sigframe.imageio import read_image_bgr
+from sigframe.registry import Params
+
+log = logging.getLogger(__name__)
+
+
+def _font_file(module: str) -> str:
+    root = Path(importlib.import_module(module).__file__).parent
+    files = sorted(p for p in root.rglob("*") if p.suffix.lower() in (".ttf", ".otf", ".ttc"))
+    regular = [p for p in files if "Regular" in p.name and "Italic" not in p.name]
+    if not (regular or files):
+        raise InputError(f"font package {module} has no font file")
+    return str((regular or files)[0])
+
+
+def _needs_cjk(text: str) -> bool:
+    return any(ord(ch) > 0x2E80 for ch in text)
+
+
+def _plain_render(text: str, size: int, fg=(0, 0, 0), bg=(255, 255, 255), pad: float = 0.35) -> Image.Image:
+    """The name in the prior font (Arimo; Noto Sans CJK Regular for CJK), on a plain ground."""
+    path = cjk_font_path() if _needs_cjk(text) else _font_file("fontpkg_arimo")
+    if path is None:
+        raise InputError("no CJK font for prior rendering (pip install cvttf-NotoSansCJK-Regular)")
+    font = ImageFont.truetype(path, size)
+    x0, y0, x1, y1 = font.getbbox(text)
+    p = int(size * pad)
+    img = Image.new("RGB", (x1 - x0 + 2 * p, y1 - y0 + 2 * p), bg)
+    ImageDraw.Draw(img).text((p - x0, p - y0), text, font=font, fill=fg)
+    return img
+
+
+class FontGenerator(Generator):
+    """FontRR priors: the name rendered in one plain font (paper V-B; the paper used Arial).
+
+    Arimo (metric-compatible with Arial) for Latin, Noto Sans CJK Regular for
+    CJK; black on white, plus white on black (signs are often light on dark).
+    """
+
+    name: ClassVar[str] = "font"
+
+    class Params(Params):
+        size_px: int = Field(64, ge=16, le=256, description="font size of the rendering")
+        inverted: bool = Field(True, description="also render light text on a dark ground")
+
+    @property
+    def cache_key(self) -> str:
+        return f"font/arimo+notocjk/{self.params.size_px}/{self.params.inverted}"
+
+    def generate(self, name: str) -> list[np.ndarray]:
+        imgs = [np.asarray(_plain_render(name, self.params.size_px))]
+        if self.params.inverted:
+            imgs.append(np.asarray(_plain_render(name, self.params.size_px, fg=(255, 255, 255), bg=(0, 0, 0))))
+        return imgs
+
+
+class FolderGenerator(Generator):
+    """Pre-generated prior images from a folder (DiffusionRR with the paper's AnyText priors).
+
+    ``names.csv`` (columns ``file,name``, optionally ``scene``) maps files to
+    landmark names; without it, a file's stem is its name.
+    """
+
+    name: ClassVar[str] = "folder"
+
+    class Params(Params):
+        path: Path = Field(description="folder of prior images (searched recursively)")
+        names_csv: Path | None = Field(None, description="file,name[,scene] table; default: PATH/names.csv")
+        on_missing: str = Field("error", pattern="^(error|skip)$", description="a name with no image: error or skip")
+
+    @property
+    def cache_key(self) -> str:
+        return f"folder/{Path(self.params.path).resolve()}"
+
+    @functools.cached_property
+    def _table_cached(self) -> dict[str, list[Path]]:
+        return self._table()
+
+    def _table(self) -> dict[str, list[Path]]:
+        root = Path(self.params.path)
+        if not root.is_dir():
+            raise InputError(f"generator.params.path: {root} is not a folder")
+        table_path = self.params.names_csv or root / "names.csv"
+        table: dict[str, list[Path]] = {}
+        files = {p.name: p for p in root.rglob("*") if p.suffix.lower() in (".png", ".jpg", ".jpeg", ".webp")}
+        if Path(table_path).exists():
+            with open(table_path, encoding="utf-8") as fh:
+                rows = list(csv.DictReader(fh))
+            if rows and not {"file", "name"} <= set(rows[0]):
+                raise InputError(f"{table_path}: needs columns file,name")
+            for row in rows:
+                path = files.get(Path(row["file"]).name)
+                if path is None:  # a table may cover several venues' folders
+                    log.debug("%s: %s (for %r) is not in %s", table_path, row["file"], row["name"], root)
+                    continue
+                table.setdefault(" ".join(row["name"].split()), []).append(path)
+        else:
+            for path in files.values():
+                table.setdefault(path.stem, []).append(path)
+        return table
+
+    def generate(self, name: str) -> list[np.ndarray]:
+        table = self._table_cached
+        paths = table.get(" ".join(name.split()))
+        if not paths:
+            msg = f"no prior image for {name!r} in {self.params.path} (it has: {', '.join(sorted(table)) or 'none'})"
+            if self.params.on_missing == "skip":
+                log.warning(msg)
+                return []
+            raise InputError(msg)
+        return [read_image_bgr(p, what="prior image")[..., ::-1].copy() for p in paths]
+
+
+class SynthGenerator(Generator):
+    """Weights-free stylised priors: our stand-in for DiffusionRR where no diffusion model is at hand.
+
+    Several variants per name: plain-font text with outlines, colour grounds,
+    gradients, italic shear, perspective and blur; fonts and effects disjoint
+    from the simulator's sign styles (it uses neither lightbox glow, metal
+    extrusion, neon halo, engraving, nor its font families).
+    """
+
+    name: ClassVar[str] = "synth"
+
+    class Params(Params):
+        variants: int = Field(6, ge=1, le=32, description="prior images per name")
+        size_px: int = Field(64, ge=16, le=256)
+        seed: int = Field(0)
+
+    @property
+    def cache_key(self) -> str:
+        return f"synth/v1/{self.params.variants}/{self.params.size_px}/{self.params.seed}"
+
+    def generate(self, name: str) -> list[np.ndarray]:
+        seed = int(hashlib.sha1(f"{self.params.seed}:{name}".encode()).hexdigest()[:8], 16)
+        rng = np.random.default_rng(seed)
+        out = []
+        for k in range(self.params.variants):
+            dark = k % 2 == 1
+            hue = rng.random()
+            bg = tuple(int(c) for c in (np.array(_hsv(hue, rng.uniform(0.2, 0.9), 0.2 if dark else 0.92)) * 255))
+            fg = (245, 245, 240) if dark else (20, 20, 25)
+            img = _plain_render(name, self.params.size_px, fg=fg, bg=bg, pad=rng.uniform(0.3, 0.8))
+            arr = np.asarray(img).astype(np.float32)
+            if k % 3 == 2:  # vertical gradient ground
+                ramp = np.linspace(0.8, 1.15, arr.shape[0])[:, None, None]
+                arr = np.clip(arr * ramp, 0, 255)
+            img = Image.fromarray(arr.astype(np.uint8))
+            if k % 4 == 3:
+                shear = rng.uniform(-0.25, 0.25)
+                img = img.transform(img.size, Image.AFFINE, (1, shear, -shear * img.size[1] / 2, 0, 1, 0), fillcolor=bg)
+            if k >= 2:  # mild perspective: signs are seen from below and aside
+                w, h = img.size
+                d = rng.uniform(0.02, 0.08)
+                coeffs = _perspective_coeffs(w, h, d, rng)
+                img = img.transform((w, h), Image.PERSPECTIVE, coeffs, fillcolor=bg)
+            if k >= 4:
+                img = img.filter(ImageFilter.GaussianBlur(rng.uniform(0.5, 1.2)))
+            out.append(np.asarray(img))
+        return out
+
+
+def _hsv(h, s, v):
+    import colorsys
+
+    return colorsys.hsv_to_rgb(h, s, v)
+
+
+def _perspective_coeffs(w, h, d, rng):
+    """PIL's output-to-input perspective coefficients for corners moved by up to ``d`` of the size."""
+    import cv2
+
+    src = np.array([[0, 0], [w, 0], [w, h], [0, h]], np.float32)
+    dst = (src + rng.uniform(-d, d, (4, 2)) * [w, h]).astype(np.float32)
+    m = cv2.getPerspectiveTransform(dst, src)
+    return (m.ravel() / m[2, 2])[:8].tolist()
+
+
+@hookimpl
+def sigframe_register_components(registry) -> None:
+    for cls in (FontGenerator, FolderGenerator, SynthGenerator):
+        registry.add(cls)

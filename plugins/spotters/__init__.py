@@ -1,0 +1,179 @@
+"""Scene-text spotters (paper IV-B, the spotter phi)."""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+from pathlib import Path
+from typing import ClassVar
+
+import cv2
+import numpy as np
+from pydantic import Field
+
+from sigframe import hookimpl
+from sigframe.components import Spotter
+from sigframe.errors import InputError
+from sigframe.registry import Params
+from sigframe.types import TextRegion
+
+FEATURE_TENSOR = "p2o.pd_op.transpose.8.0"  # sequence features before the CTC head, [B, W/8, 120]
+REC_HEIGHT = 48
+
+
+@functools.lru_cache(maxsize=2)
+def _sessions(threads: int):
+    """PP-OCRv6 det and rec sessions; rec gets the feature tensor as an extra output."""
+    import onnx
+    import onnxruntime as ort
+    import rapidocr
+
+    models = Path(rapidocr.__file__).parent / "models"
+    so = ort.SessionOptions()
+    so.intra_op_num_threads = threads
+    so.inter_op_num_threads = 1
+    det = ort.InferenceSession(str(models / "PP-OCRv6_det_small.onnx"), so, providers=["CPUExecutionProvider"])
+    rec_model = onnx.load(str(models / "PP-OCRv6_rec_small.onnx"))
+    rec_model.graph.output.append(onnx.helper.make_tensor_value_info(FEATURE_TENSOR, onnx.TensorProto.FLOAT, None))
+    chars = next(p.value for p in rec_model.metadata_props if p.key == "character").splitlines()
+    rec = ort.InferenceSession(rec_model.SerializeToString(), so, providers=["CPUExecutionProvider"])
+    return det, rec, ["blank", *chars, " "]
+
+
+class PPOCRSpotter(Spotter):
+    """PP-OCRv6 (rapidocr wheel, onnxruntime): DB detection + SVTR recognition (paper IV-B, phi).
+
+    The paper used ESTextSpotter; PP-OCRv6 is what ships offline here. Each
+    region's feature e is its sequence features before the CTC head, averaged
+    over the text's time steps and L2-normalised; ``char_probs`` is the
+    time-averaged CTC posterior without blanks. Detection runs with
+    ``limit_type=max`` (no upscaling of small frames: several times faster).
+    """
+
+    name: ClassVar[str] = "ppocr"
+
+    class Params(Params):
+        det_limit_side_len: int = Field(960, ge=320, description="longest side fed to the detector")
+        det_limit_type: str = Field("max", pattern="^(max|min)$")
+        det_thresh: float = Field(0.3, ge=0, le=1, description="DB binarisation threshold")
+        det_box_thresh: float = Field(0.5, ge=0, le=1, description="DB box score threshold")
+        unclip_ratio: float = Field(1.6, gt=0)
+        min_height_px: float = Field(8.0, ge=1, description="regions thinner than this are ignored")
+        max_regions: int = Field(48, ge=1, description="largest regions kept per frame")
+        rec_batch: int = Field(8, ge=1)
+        threads: int = Field(2, ge=1, description="onnxruntime intra-op threads")
+
+    def __init__(self, params=None) -> None:
+        super().__init__(params)
+        from rapidocr.ch_ppocr_det.utils import DBPostProcess, DetPreProcess
+
+        p = self.params
+        self._pre = DetPreProcess(p.det_limit_side_len, p.det_limit_type, [0.5, 0.5, 0.5], [0.5, 0.5, 0.5])
+        self._post = DBPostProcess(thresh=p.det_thresh, box_thresh=p.det_box_thresh, max_candidates=1000,
+                                   unclip_ratio=p.unclip_ratio, use_dilation=True, score_mode="fast")
+        self._det, self._rec, self._chars = _sessions(p.threads)
+
+    @property
+    def feature_key(self) -> str:
+        p = self.params
+        return (f"ppocr-v6-small/transpose8-mean/v1/{p.det_limit_type}{p.det_limit_side_len}/"
+                f"{p.det_thresh}/{p.det_box_thresh}/{p.unclip_ratio}/{p.min_height_px}")
+
+    def detect(self, rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Quadrilaterals (N, 4, 2) and their detection scores."""
+        bgr = _as_bgr(rgb)
+        inp = self._pre(bgr)
+        if inp is None:
+            return np.zeros((0, 4, 2)), np.zeros(0)
+        preds = self._det.run(None, {self._det.get_inputs()[0].name: inp})[0]
+        boxes, scores = self._post(preds, bgr.shape[:2])
+        if len(boxes) == 0:
+            return np.zeros((0, 4, 2)), np.zeros(0)
+        return np.asarray(boxes, dtype=np.float32), np.asarray(scores, dtype=np.float32)
+
+    def spot(self, rgb: np.ndarray) -> list[TextRegion]:
+        quads, det_scores = self.detect(rgb)
+        if not len(quads):
+            return []
+        crops, keep = [], []
+        for k, quad in enumerate(quads):
+            crop = _rectify(rgb, quad)
+            if crop is None or crop.shape[0] < self.params.min_height_px:
+                continue
+            crops.append(crop)
+            keep.append(k)
+        if not crops:
+            return []
+        order = np.argsort([-c.shape[0] * c.shape[1] for c in crops])[: self.params.max_regions]
+        crops = [crops[i] for i in order]
+        keep = [keep[i] for i in order]
+        texts, scores, feats, probs = self.recognize(crops)
+        return [
+            TextRegion(quads[k], t, s, float(det_scores[k]), f, p)
+            for k, t, s, f, p in zip(keep, texts, scores, feats, probs)
+        ]
+
+    def recognize(self, crops: list[np.ndarray]):
+        """Strings, confidences, features and character posteriors of rectified text crops."""
+        texts, scores, feats, probs = [None] * len(crops), [0.0] * len(crops), [None] * len(crops), [None] * len(crops)
+        order = np.argsort([c.shape[1] / c.shape[0] for c in crops])  # similar widths batch well
+        for start in range(0, len(crops), self.params.rec_batch):
+            idx = order[start : start + self.params.rec_batch]
+            ratios = [crops[i].shape[1] / crops[i].shape[0] for i in idx]
+            width = int(math.ceil(REC_HEIGHT * max(max(ratios), 320 / REC_HEIGHT) / 8) * 8)
+            batch = np.zeros((len(idx), 3, REC_HEIGHT, width), np.float32)
+            valid = []
+            for b, i in enumerate(idx):
+                w = min(width, int(math.ceil(REC_HEIGHT * ratios[b])))
+                img = cv2.resize(_as_bgr(crops[i]), (max(w, 8), REC_HEIGHT)).astype(np.float32)
+                batch[b, :, :, : img.shape[1]] = (img.transpose(2, 0, 1) / 255.0 - 0.5) / 0.5
+                valid.append(img.shape[1])
+            logits, seq = self._rec.run(None, {"x": batch})
+            for b, i in enumerate(idx):
+                steps = max(1, min(seq.shape[1], int(math.ceil(valid[b] / width * seq.shape[1]))))
+                f = seq[b, :steps].mean(axis=0)
+                feats[i] = (f / (np.linalg.norm(f) or 1.0)).astype(np.float32)
+                p = logits[b, : max(1, int(math.ceil(valid[b] / width * logits.shape[1])))]
+                texts[i], scores[i] = _ctc_decode(p, self._chars)
+                bag = p[:, 1:].mean(axis=0)  # drop the blank: what characters, not where
+                probs[i] = (bag / (np.linalg.norm(bag) or 1.0)).astype(np.float32)
+        return texts, scores, feats, probs
+
+
+def _as_bgr(rgb: np.ndarray) -> np.ndarray:
+    if rgb is None or not isinstance(rgb, np.ndarray) or rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.size == 0:
+        shape = None if not isinstance(rgb, np.ndarray) else rgb.shape
+        raise InputError(f"spotter input must be an RGB image (H, W, 3), got {shape}")
+    return np.ascontiguousarray(rgb[..., ::-1])
+
+
+def _rectify(rgb: np.ndarray, quad: np.ndarray) -> np.ndarray | None:
+    """The quadrilateral's content, warped upright; vertical text turned to horizontal."""
+    q = quad.astype(np.float32)
+    w = int(max(np.linalg.norm(q[0] - q[1]), np.linalg.norm(q[2] - q[3])))
+    h = int(max(np.linalg.norm(q[0] - q[3]), np.linalg.norm(q[1] - q[2])))
+    if w < 2 or h < 2:
+        return None
+    dst = np.array([[0, 0], [w, 0], [w, h], [0, h]], np.float32)
+    crop = cv2.warpPerspective(rgb, cv2.getPerspectiveTransform(q, dst), (w, h), borderMode=cv2.BORDER_REPLICATE)
+    if h >= 1.5 * w:  # vertical text (CJK signs): read it as PP-OCR does, rotated
+        crop = np.rot90(crop)
+    return np.ascontiguousarray(crop)
+
+
+def _ctc_decode(logits: np.ndarray, chars: list[str]) -> tuple[str, float]:
+    idx = logits.argmax(axis=1)
+    conf = logits.max(axis=1)
+    out, probs, prev = [], [], -1
+    for k, c in zip(idx, conf):
+        if k != prev and k != 0:
+            out.append(chars[k] if k < len(chars) else "")
+            probs.append(float(c))
+        prev = k
+    return "".join(out).strip(), float(np.mean(probs)) if probs else 0.0
+
+
+@hookimpl
+def sigframe_register_components(registry) -> None:
+    registry.add(PPOCRSpotter)

@@ -1,0 +1,306 @@
+"""Signage recognition recall (paper V-B, Table II), one harness for every recognizer.
+
+A dataset is a folder with ``labels.csv`` (``file,text[,x0,y0,x1,y1]``) and
+optionally ``names.txt`` / ``venue.json`` with the candidate names (default: the
+distinct texts). Without ``--dataset`` the paper's protocol is rendered in the
+simulated mall: N shops x 5 views spread over 2-12 m and 0-70 deg, with
+pedestrians (occlusion) and distractor text.
+
+A view counts for recall@k when the ground-truth name is among the top k and
+its score is >= gamma_recall. With a box, the query is the detected region that
+overlaps it most (no overlapping region: a miss for every method); without, a
+name's score is its best over all regions of the image.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import logging
+import math
+import platform
+import statistics
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .config import PipelineConfig, resolve_config
+from .errors import InputError
+from .imageio import read_image_bgr
+from .registry import Kind
+from .signage import TextEvidence
+from .types import Pose2D, TextRegion
+
+log = logging.getLogger(__name__)
+
+# The methods of Table II as config sections; `--config FILE` adds others.
+DEFAULT_METHODS: dict[str, dict[str, Any]] = {
+    "OCR + edit distance": {"recognizer": {"name": "ocr-edit"}},
+    "FontRR": {"generator": {"name": "font"}, "recognizer": {"name": "retrieval"}},
+    "SynthRR": {"generator": {"name": "synth"}, "recognizer": {"name": "retrieval"}},
+    "SynthRR + chars": {"generator": {"name": "synth"},
+                        "recognizer": {"name": "retrieval", "params": {"evidence": "visual+chars"}}},
+    "SynthRR + chars + string": {"generator": {"name": "synth"},
+                                 "recognizer": {"name": "retrieval",
+                                                "params": {"evidence": "visual+chars", "string_weight": 0.3}}},
+}
+
+
+@dataclass(frozen=True)
+class View:
+    file: Path
+    text: str
+    box: tuple[float, float, float, float] | None
+
+
+def read_dataset(folder: Path) -> tuple[list[View], list[str]]:
+    """Views and candidate names of a recognition dataset folder."""
+    folder = Path(folder)
+    labels = folder / "labels.csv"
+    if not labels.exists():
+        raise InputError(f"{folder}: no labels.csv (columns file,text[,x0,y0,x1,y1])")
+    views = []
+    with labels.open(encoding="utf-8") as fh:
+        reader = csv.DictReader(fh)
+        if not reader.fieldnames or not {"file", "text"} <= set(reader.fieldnames):
+            raise InputError(f"{labels}: needs columns file,text (has {reader.fieldnames})")
+        for line, row in enumerate(reader, start=2):
+            path = folder / row["file"]
+            if not path.exists():
+                raise InputError(f"{labels}:{line}: {row['file']} does not exist")
+            text = " ".join((row["text"] or "").split())
+            if not text:
+                raise InputError(f"{labels}:{line}: empty text")
+            box = None
+            if all(row.get(k) not in (None, "") for k in ("x0", "y0", "x1", "y1")):
+                try:
+                    box = tuple(float(row[k]) for k in ("x0", "y0", "x1", "y1"))
+                except ValueError:
+                    raise InputError(f"{labels}:{line}: box values must be numbers") from None
+            views.append(View(path, text, box))
+    if not views:
+        raise InputError(f"{labels}: no rows")
+    names = None
+    if (folder / "names.txt").exists():
+        names = [" ".join(n.split()) for n in (folder / "names.txt").read_text(encoding="utf-8").splitlines() if n.strip()]
+    elif (folder / "venue.json").exists():
+        from .venue.model import VenueMap
+
+        names = VenueMap.read_json(folder / "venue.json").names
+    names = names or list(dict.fromkeys(v.text for v in views))
+    unknown = sorted({v.text for v in views} - set(names))
+    if unknown:
+        raise InputError(f"{folder}: labels name texts that are not candidates: {', '.join(unknown)}")
+    return views, names
+
+
+def render_protocol_dataset(out: Path, shops: int = 18, views_per_shop: int = 5, seed: int = 0,
+                            environment: dict | None = None) -> Path:
+    """The paper's protocol in the simulated mall, written as a dataset folder."""
+    from PIL import Image
+
+    spec = environment or {"name": "sim-mall", "params": {
+        "world": {"source": "procedural", "shops": shops, "seed": seed, "pedestrians": 10},
+        "venue_map": {"source": "generated"}}}
+    cfg = resolve_config({"environment": spec}, source="bench recall")
+    env = cfg.component(Kind.ENVIRONMENT).build()
+    rng = np.random.default_rng(seed)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    try:
+        env.reset(seed)
+        truth = env.truth()
+        main_signs = [s for s in truth.landmark_signs if s.id.startswith("sign_")] or truth.landmark_signs
+        for sign in main_signs:
+            got = 0
+            for _ in range(60):
+                if got >= views_per_shop:
+                    break
+                dist = rng.uniform(2.0, 12.0)
+                angle = rng.uniform(0.0, 70.0) * rng.choice([-1, 1])
+                pose = _facing(sign, dist, angle, rng)
+                try:
+                    obs = env.set_pose(pose)
+                except InputError:
+                    continue
+                box = _project_box(sign, obs)
+                if box is None:
+                    continue
+                name = f"{sign.shop_id}_{got}.png"
+                Image.fromarray(obs.rgb).save(out / name)
+                rows.append([name, sign.text, *[round(v, 1) for v in box], round(dist, 2), round(abs(angle), 1)])
+                got += 1
+    finally:
+        env.close()
+    with (out / "labels.csv").open("w", encoding="utf-8", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["file", "text", "x0", "y0", "x1", "y1", "distance_m", "angle_deg"])
+        w.writerows(rows)
+    (out / "names.txt").write_text("\n".join(s.name for s in truth.shops) + "\n", encoding="utf-8")
+    return out
+
+
+def _facing(sign, dist: float, angle_deg: float, rng) -> Pose2D:
+    x, y, _ = sign.centre
+    a = math.atan2(sign.normal[1], sign.normal[0]) + math.radians(angle_deg)
+    px, py = x + dist * math.cos(a), y + dist * math.sin(a)
+    look = math.atan2(y - py, x - px) + rng.normal(0, math.radians(8))  # not always centred
+    return Pose2D(px, py, look)
+
+
+def _project_box(sign, obs, min_inside: float = 0.6):
+    """The sign's image box from its corners; None if less than ``min_inside`` of it is in view."""
+    nx, ny = sign.normal
+    tx, ty = -ny, nx
+    x, y, z = sign.centre
+    corners = [(x + sx * tx * sign.width / 2, y + sx * ty * sign.width / 2, z + sz * sign.height / 2)
+               for sx in (-1, 1) for sz in (-1, 1)]
+    T = np.linalg.inv(obs.world_T_camera)
+    K = obs.intrinsics.matrix()
+    uv = []
+    for c in corners:
+        p = T @ np.array([*c, 1.0])
+        if p[2] <= 0.1:
+            return None
+        q = K @ p[:3]
+        uv.append(q[:2] / q[2])
+    uv = np.array(uv)
+    x0, y0 = uv.min(axis=0)
+    x1, y1 = uv.max(axis=0)
+    W, H = obs.intrinsics.width, obs.intrinsics.height
+    full = (x1 - x0) * (y1 - y0)
+    cx0, cy0, cx1, cy1 = max(x0, 0), max(y0, 0), min(x1, W), min(y1, H)
+    inside = max(0, cx1 - cx0) * max(0, cy1 - cy0)
+    if full <= 0 or inside / full < min_inside:
+        return None
+    return cx0, cy0, cx1, cy1
+
+
+def _overlap(region: TextRegion, box) -> float:
+    x0, y0, x1, y1 = region.box
+    bx0, by0, bx1, by1 = box
+    inter = max(0, min(x1, bx1) - max(x0, bx0)) * max(0, min(y1, by1) - max(y0, by0))
+    return inter / max(1e-6, (x1 - x0) * (y1 - y0))  # the share of the region on the sign
+
+
+def method_configs(extra: list[Path] | None) -> dict[str, PipelineConfig]:
+    """Table II's methods (default) or the given config files; every one gets the ppocr spotter."""
+    from .config import load_config
+
+    out = {}
+    if extra:
+        for path in extra:
+            cfg = load_config(path)
+            out[path.stem] = cfg
+        return out
+    for label, sections in DEFAULT_METHODS.items():
+        data = {"spotter": {"name": "ppocr"}, **sections}
+        out[label] = resolve_config(data, source=f"bench recall: {label}")
+    return out
+
+
+def run_recall(views: list[View], names: list[str], methods: dict[str, PipelineConfig]) -> dict[str, Any]:
+    results: dict[str, Any] = {}
+    spotted: dict[str, list[list[TextRegion]]] = {}
+    spot_times: dict[str, list[float]] = {}
+    for label, cfg in methods.items():
+        spotter_spec = cfg.component(Kind.SPOTTER)
+        key = spotter_spec.info.name + repr(spotter_spec.params)
+        spotter = spotter_spec.build()
+        if key not in spotted:  # spot each image once per spotter
+            regions, times = [], []
+            for v in views:
+                rgb = read_image_bgr(v.file, what="dataset image")[..., ::-1].copy()
+                t0 = time.perf_counter()
+                regions.append(spotter.spot(rgb))
+                times.append(time.perf_counter() - t0)
+            spotted[key], spot_times[key] = regions, times
+        recognizer = cfg.component(Kind.RECOGNIZER).build()
+        generator = cfg.component(Kind.GENERATOR).build() if Kind.GENERATOR in cfg.components else None
+        t0 = time.perf_counter()
+        recognizer.prepare(names, spotter, generator)
+        prep = time.perf_counter() - t0
+        hits1 = hits2 = 0
+        rank_times = []
+        per_view = []
+        for v, regions in zip(views, spotted[key]):
+            t0 = time.perf_counter()
+            ranked = _rank_view(recognizer, regions, v.box)
+            rank_times.append(time.perf_counter() - t0)
+            ok = [m.name == v.text and m.score >= recognizer.params.gamma_recall for m in ranked[:2]]
+            hits1 += bool(ok[:1] and ok[0])
+            hits2 += any(ok)
+            per_view.append({"file": v.file.name, "text": v.text, "top": [(m.name, round(m.score, 4)) for m in ranked[:2]]})
+        n = len(views)
+        frame_s = statistics.median(s + r for s, r in zip(spot_times[key], rank_times))
+        results[label] = {
+            "recall@1": hits1 / n,
+            "recall@2": hits2 / n,
+            "views": n,
+            "prior_build_s": round(prep, 3),
+            "fps": round(1.0 / frame_s, 2) if frame_s > 0 else None,
+            "spot_ms_median": round(1000 * statistics.median(spot_times[key]), 1),
+            "rank_ms_median": round(1000 * statistics.median(rank_times), 2),
+            "recognizer": cfg.component(Kind.RECOGNIZER).info.name,
+            "generator": generator.name if generator else None,
+            "per_view": per_view,
+        }
+    return results
+
+
+def _rank_view(recognizer, regions: list[TextRegion], box):
+    if not regions:
+        return []
+    if box is not None:
+        best = max(regions, key=lambda r: _overlap(r, box))
+        if _overlap(best, box) <= 0.3:
+            return []  # the sign was not detected
+        return recognizer.rank(TextEvidence.of(best))
+    scores: dict[str, float] = {}
+    for r in regions:
+        for m in recognizer.rank(TextEvidence.of(r)):
+            scores[m.name] = max(scores.get(m.name, -1.0), m.score)
+    from .signage import top_k
+
+    return top_k(scores, len(scores))
+
+
+def write_report(results: dict[str, Any], dataset: dict[str, Any], out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    doc = {
+        "recognizers": {k: {kk: vv for kk, vv in v.items() if kk != "per_view"} for k, v in results.items()},
+        "dataset": dataset,
+        "machine": {"platform": platform.platform(), "processor": platform.processor(), "python": platform.python_version()},
+    }
+    (out / "results.json").write_text(json.dumps(doc, ensure_ascii=False, indent=2), encoding="utf-8")
+    (out / "per_view.json").write_text(json.dumps({k: v["per_view"] for k, v in results.items()}, ensure_ascii=False, indent=1), encoding="utf-8")
+    lines = [
+        f"Recall rates of signage recognition ({dataset['views']} views, {dataset['names']} candidate names; {dataset['source']})",
+        "",
+        "| Methods | Recall@1 | Recall@2 | prior build (s) | frames/s (spot + rank, 640x480) |",
+        "|---|---|---|---|---|",
+    ]
+    for label, r in results.items():
+        lines.append(f"| {label} | {100 * r['recall@1']:.1f}% | {100 * r['recall@2']:.1f}% | {r['prior_build_s']:.1f} | {r['fps']} |")
+    (out / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    fig, ax = plt.subplots(figsize=(8, 3.5), dpi=110)
+    labels = list(results)
+    x = np.arange(len(labels))
+    ax.bar(x - 0.2, [results[k]["recall@1"] for k in labels], 0.4, label="recall@1")
+    ax.bar(x + 0.2, [results[k]["recall@2"] for k in labels], 0.4, label="recall@2")
+    ax.set_xticks(x, labels, rotation=15, ha="right", fontsize=8)
+    ax.set_ylim(0, 1)
+    ax.set_ylabel("recall")
+    ax.set_title(f"Signage recognition recall ({dataset['source']})", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "recall.png")
+    plt.close(fig)

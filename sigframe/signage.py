@@ -1,0 +1,245 @@
+"""Signage understanding (paper IV-B): prior pools, text instances, the signage map.
+
+- :class:`PriorPool`: the prior features pool D_e, the spotter's features of
+  every generated prior image of every landmark name, cached on disk by
+  (spotter feature key, generator cache key, name).
+- :class:`TextInstance`: a 3D text instance R^3D of the text bank B with its
+  running-mean feature e^3D (Eq. 2).
+- :func:`candidate_names`: NN(G, tau_{t-1}, h) of Eq. 1 as a set of names.
+- :class:`SignageMap`: recognised landmarks grounded in the world.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Collection, Iterable, Sequence
+
+import numpy as np
+
+from .errors import InputError
+from .types import TextRegion
+
+if TYPE_CHECKING:
+    import networkx as nx
+
+    from .components import Generator, Spotter
+
+log = logging.getLogger(__name__)
+
+
+def cache_dir() -> Path:
+    """Where prior features are cached: $SIGFRAME_CACHE, else ~/.cache/sigframe."""
+    return Path(os.environ.get("SIGFRAME_CACHE", Path.home() / ".cache" / "sigframe"))
+
+
+@dataclass(frozen=True)
+class Match:
+    """A candidate landmark name and its recognition score s_phi."""
+
+    name: str
+    score: float
+
+
+@dataclass(frozen=True)
+class TextEvidence:
+    """What a recognizer sees of one text instance: features and the spotter's readings."""
+
+    feature: np.ndarray
+    char_probs: np.ndarray | None
+    texts: tuple[tuple[str, float], ...]
+
+    @classmethod
+    def of(cls, region: TextRegion) -> TextEvidence:
+        return cls(region.feature, region.char_probs, ((region.text, region.score),))
+
+
+@dataclass
+class PriorEntry:
+    name: str
+    features: np.ndarray  # (M, D), one row per prior image
+    char_probs: np.ndarray  # (M, C)
+
+
+class PriorPool:
+    """D_e: spotter features of the prior images of every landmark name."""
+
+    def __init__(self, entries: dict[str, PriorEntry], build_seconds: float = 0.0) -> None:
+        self.entries = entries
+        self.build_seconds = build_seconds
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.entries)
+
+    @classmethod
+    def build(
+        cls, names: Iterable[str], spotter: Spotter, generator: Generator, use_cache: bool = True
+    ) -> PriorPool:
+        import time
+
+        t0 = time.perf_counter()
+        entries: dict[str, PriorEntry] = {}
+        for name in dict.fromkeys(names):
+            entry = _load_cached(name, spotter, generator) if use_cache else None
+            if entry is None:
+                entry = _describe(name, spotter, generator)
+                if entry is None:
+                    continue
+                if use_cache:
+                    _store_cached(entry, spotter, generator)
+            entries[name] = entry
+        if not entries:
+            raise InputError("no prior could be built for any landmark name (the spotter found no text in them)")
+        return cls(entries, time.perf_counter() - t0)
+
+
+def _describe(name: str, spotter: Spotter, generator: Generator) -> PriorEntry | None:
+    feats, probs = [], []
+    for img in generator.generate(name):
+        regions = spotter.spot(img)
+        if not regions:
+            continue
+        # the prior image's main text: its largest region (the paper keeps the
+        # features only, not the recognised string)
+        main = max(regions, key=lambda r: r.area)
+        feats.append(main.feature)
+        probs.append(main.char_probs if main.char_probs is not None else np.zeros(1, np.float32))
+    if not feats:
+        log.warning("no text found in the %s priors of %r; the name gets no prior", generator.name, name)
+        return None
+    return PriorEntry(name, np.stack(feats), np.stack(probs))
+
+
+def _cache_path(name: str, spotter: Spotter, generator: Generator) -> Path:
+    key = hashlib.sha1(f"{spotter.feature_key}|{generator.cache_key}|{name}".encode()).hexdigest()
+    return cache_dir() / "priors" / f"{key}.npz"
+
+
+def _load_cached(name: str, spotter: Spotter, generator: Generator) -> PriorEntry | None:
+    path = _cache_path(name, spotter, generator)
+    if not path.exists():
+        return None
+    try:
+        with np.load(path) as data:
+            return PriorEntry(name, data["features"], data["char_probs"])
+    except (OSError, KeyError, ValueError) as err:  # a truncated file: rebuild it
+        log.warning("prior cache %s unreadable (%s); rebuilding", path, err)
+        return None
+
+
+def _store_cached(entry: PriorEntry, spotter: Spotter, generator: Generator) -> None:
+    path = _cache_path(entry.name, spotter, generator)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, features=entry.features, char_probs=entry.char_probs)
+    tmp.replace(path)
+
+
+def candidate_names(graph: nx.Graph, last_landmark: str | None, h: int) -> set[str] | None:
+    """Names of NN(G, tau_{t-1}, h) (Eq. 1); None (all names) before any landmark is recognised."""
+    if last_landmark is None:
+        return None
+    from .venue.topology import hop_neighbours
+
+    return {graph.nodes[n]["name"] for n in hop_neighbours(graph, last_landmark, h)}
+
+
+# ---------------------------------------------------------------- 3D text instances
+
+
+@dataclass
+class TextInstance:
+    """R^3D_j of the text bank: merged 3D text regions and their mean feature (Eq. 2)."""
+
+    id: int
+    centroid: np.ndarray  # (3,) world, metres: mean of the member regions' centres
+    feature: np.ndarray  # e^3D_j, running mean (renormalised for cosine)
+    char_probs: np.ndarray | None
+    n: int = 1
+    texts: list[tuple[str, float]] = field(default_factory=list)
+    normal: np.ndarray | None = None  # (2,) from the camera towards the sign, floor plane
+    first_seen: float = 0.0
+    last_seen: float = 0.0
+    best_region_px: float = 0.0  # largest image area this text was seen with
+
+    def evidence(self) -> TextEvidence:
+        f = self.feature / (np.linalg.norm(self.feature) or 1.0)
+        p = None if self.char_probs is None else self.char_probs / (np.linalg.norm(self.char_probs) or 1.0)
+        best = sorted(self.texts, key=lambda t: -t[1])[:5]
+        return TextEvidence(f, p, tuple(best))
+
+    def absorb(self, other: TextInstance) -> None:
+        """Eq. 2 generalised to merging two instances: weighted by their observation counts."""
+        total = self.n + other.n
+        self.centroid = (self.n * self.centroid + other.n * other.centroid) / total
+        self.feature = (self.n * self.feature + other.n * other.feature) / total
+        if self.char_probs is not None and other.char_probs is not None:
+            self.char_probs = (self.n * self.char_probs + other.n * other.char_probs) / total
+        if other.normal is not None:
+            self.normal = other.normal if self.normal is None else (self.n * self.normal + other.n * other.normal) / total
+        self.n = total
+        self.texts.extend(other.texts)
+        self.texts = sorted(self.texts, key=lambda t: -t[1])[:20]
+        self.first_seen = min(self.first_seen, other.first_seen)
+        self.last_seen = max(self.last_seen, other.last_seen)
+        self.best_region_px = max(self.best_region_px, other.best_region_px)
+
+
+# ---------------------------------------------------------------- signage map
+
+
+@dataclass
+class SignageEntry:
+    """A recognised landmark grounded in the world (paper: tau with its region in M)."""
+
+    name: str
+    centroid: tuple[float, float, float]
+    score: float
+    observations: int
+    instance_id: int
+    first_recognised_t: float
+    region: tuple[tuple[float, float], ...] | None = None  # nearest occupied contour, where a map exists
+
+
+@dataclass
+class SignageMap:
+    """The signage map M: one entry per recognised landmark name."""
+
+    entries: dict[str, SignageEntry] = field(default_factory=dict)
+
+    def update(self, name: str, instance: TextInstance, score: float, t: float) -> bool:
+        """Ground ``name`` at ``instance``; True when the name is new to the map."""
+        prev = self.entries.get(name)
+        if prev is not None and prev.score >= score and prev.instance_id != instance.id:
+            return False
+        first = prev.first_recognised_t if prev is not None else t
+        self.entries[name] = SignageEntry(name, tuple(float(v) for v in instance.centroid), float(score),
+                                          instance.n, instance.id, first, prev.region if prev else None)
+        return prev is None
+
+    def to_json(self) -> dict:
+        return {"landmarks": [e.__dict__ for e in self.entries.values()]}
+
+    def write_json(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_json(), ensure_ascii=False, indent=2, default=_jsonable), encoding="utf-8")
+
+
+def _jsonable(v):
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    raise TypeError(type(v))
+
+
+def top_k(scores: dict[str, float], k: int) -> list[Match]:
+    return [Match(n, s) for n, s in sorted(scores.items(), key=lambda kv: -kv[1])[:k]]
+
+
+def restrict(names: Sequence[str], candidates: Collection[str] | None) -> list[str]:
+    return list(names) if candidates is None else [n for n in names if n in candidates]

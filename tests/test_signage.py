@@ -1,0 +1,231 @@
+"""Signage understanding: spotter, priors, recognizers, h-hop restriction, fusion, recall bench."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sigframe import default_registry
+from sigframe.errors import InputError
+from sigframe.signage import PriorPool, TextEvidence, candidate_names
+from sigframe.types import CameraIntrinsics, Observation, Pose2D
+
+REG = default_registry()
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "signage-explore"
+
+
+def build(kind, name, **params):
+    cls = REG.get(kind, name).cls
+    return cls(cls.Params(**params))
+
+
+@pytest.fixture(scope="module")
+def spotter():
+    return build("spotter", "ppocr")
+
+
+@pytest.fixture(scope="module")
+def scene2():
+    env = build("environment", "sim-mall", world={"source": "scene2", "pedestrians": 0})
+    env.reset(0)
+    yield env
+    env.close()
+
+
+def facing(sign, dist, angle_deg=0.0):
+    x, y, _ = sign.centre
+    a = math.atan2(sign.normal[1], sign.normal[0]) + math.radians(angle_deg)
+    px, py = x + dist * math.cos(a), y + dist * math.sin(a)
+    return Pose2D(px, py, math.atan2(y - py, x - px))
+
+
+def sign_region(spotter, obs, sign):
+    """The detected region nearest to where the sign projects."""
+    regions = spotter.spot(obs.rgb)
+    T = np.linalg.inv(obs.world_T_camera)
+    p = T @ np.array([*sign.centre, 1.0])
+    uv = (obs.intrinsics.matrix() @ p[:3]) / p[2]
+    return min(regions, key=lambda r: np.hypot(*(r.quad.mean(0) - uv[:2]))) if regions else None
+
+
+def test_spotter_reads_text_and_gives_unit_features(spotter):
+    img = np.asarray(__import__("sigframe_plugins.generators", fromlist=["x"])._plain_render("Briketenia", 64))
+    regions = spotter.spot(np.ascontiguousarray(img))
+    assert len(regions) == 1
+    r = regions[0]
+    assert r.text == "Briketenia" and r.score > 0.9
+    assert r.feature.shape == (120,) and np.linalg.norm(r.feature) == pytest.approx(1.0, abs=1e-5)
+    assert r.char_probs.ndim == 1 and np.linalg.norm(r.char_probs) == pytest.approx(1.0, abs=1e-5)
+
+
+def test_frame_with_no_text_and_bad_images(spotter):
+    assert spotter.spot(np.full((480, 640, 3), 128, np.uint8)) == []
+    with pytest.raises(InputError, match="RGB image"):
+        spotter.spot(np.zeros((0, 0, 3), np.uint8))
+    with pytest.raises(InputError, match="RGB image"):
+        spotter.spot(np.zeros((10, 10), np.uint8))
+
+
+def test_retrieval_ranks_the_right_name_first_on_rendered_signs(spotter, scene2):
+    names = sorted(s.name for s in scene2.truth().shops)
+    rec = build("recognizer", "retrieval", use_cache=False)
+    rec.prepare(names, spotter, build("generator", "font"))
+    correct = total = 0
+    for sign in scene2.truth().landmark_signs:
+        if not sign.id.startswith("sign_"):
+            continue
+        obs = scene2.set_pose(facing(sign, 5.0))
+        region = sign_region(spotter, obs, sign)
+        if region is None:
+            continue
+        total += 1
+        ranked = rec.rank(TextEvidence.of(region))
+        correct += ranked[0].name == sign.text
+    assert total >= 7 and correct / total >= 0.8, (correct, total)
+
+
+def test_h_hop_restriction_changes_the_candidates(spotter):
+    from sigframe.venue.model import Landmark, VenueMap
+    from sigframe.venue.topology import build_topological_graph
+
+    venue = VenueMap(tuple(Landmark(f"L{i}", n, (100.0 * i, 0.0)) for i, n in enumerate(["Alpha", "Beta", "Gamma", "Delta"])),
+                     "image", "t")
+    graph = build_topological_graph(venue, 150)
+    assert candidate_names(graph, None, 1) is None
+    assert candidate_names(graph, "L0", 1) == {"Alpha", "Beta"}
+    assert candidate_names(graph, "L1", 1) == {"Alpha", "Beta", "Gamma"}
+    rec = build("recognizer", "ocr-edit")
+    rec.prepare(venue.names, None, None)
+    ev = TextEvidence(np.zeros(1), None, (("Delta", 1.0),))
+    assert rec.rank(ev)[0].name == "Delta"
+    restricted = rec.rank(ev, candidate_names(graph, "L0", 1))
+    assert {m.name for m in restricted} == {"Alpha", "Beta"}  # Delta is out of reach
+
+
+def test_mixed_scripts_and_symbols_get_priors(spotter):
+    pool = PriorPool.build(["Café & Co 茶", "7-Eleven", "H&M"], spotter, build("generator", "synth", variants=2), use_cache=False)
+    assert set(pool.names) == {"Café & Co 茶", "7-Eleven", "H&M"}
+    assert all(e.features.shape[1] == 120 for e in pool.entries.values())
+
+
+def test_prior_folder_missing_a_name(tmp_path):
+    from PIL import Image
+
+    Image.new("RGB", (64, 32), "white").save(tmp_path / "a.png")
+    (tmp_path / "names.csv").write_text("file,name\na.png,Alpha\n", encoding="utf-8")
+    gen = build("generator", "folder", path=str(tmp_path))
+    assert len(gen.generate("Alpha")) == 1
+    with pytest.raises(InputError, match=r"no prior image for 'Beta' .* \(it has: Alpha\)"):
+        gen.generate("Beta")
+    assert build("generator", "folder", path=str(tmp_path), on_missing="skip").generate("Beta") == []
+    with pytest.raises(InputError, match="is not a folder"):
+        build("generator", "folder", path=str(tmp_path / "nope")).generate("Alpha")
+
+
+@pytest.mark.skipif(not SHARED.exists(), reason="the paper's AnyText priors live in the shared data folder")
+def test_diffusion_rr_with_the_papers_anytext_priors_on_simulated_scene2(spotter, scene2):
+    names = sorted(s.name for s in scene2.truth().shops)
+    rec = build("recognizer", "retrieval", use_cache=False)
+    gen = build("generator", "folder", path=str(SHARED / "anytext_priors"), names_csv=str(SHARED / "names.csv"), on_missing="skip")
+    rec.prepare(names, spotter, gen)
+    assert "Circle K" not in rec.pool.names and len(rec.pool.names) == 8  # the priors show 十和田 instead
+    hits = total = 0
+    for sign in scene2.truth().landmark_signs:
+        if not sign.id.startswith("sign_") or sign.text not in rec.pool.names:
+            continue
+        region = sign_region(spotter, scene2.set_pose(facing(sign, 5.0)), sign)
+        if region is None:
+            continue
+        total += 1
+        hits += rec.rank(TextEvidence.of(region))[0].name == sign.text
+    assert total >= 6 and hits / total >= 0.5, (hits, total)
+
+
+# ---------------------------------------------------------------- fusion
+
+
+def _obs(depth_value, t=0.0, yaw=0.0):
+    K = CameraIntrinsics.from_hfov(640, 480, 70.5)
+    depth = np.full((480, 640), depth_value, np.float32)
+    # camera at the origin looking along world +x (OpenCV axes: x right, y down, z forward)
+    R = np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], float)
+    c, s = math.cos(yaw), math.sin(yaw)
+    Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    T = np.eye(4)
+    T[:3, :3] = Rz @ R
+    return Observation(t, Pose2D(0, 0, yaw), None, depth, K, T, None, np.eye(4))
+
+
+def _region(cx, cy, feature, text="X"):
+    from sigframe.types import TextRegion
+
+    quad = np.array([[cx - 40, cy - 15], [cx + 40, cy - 15], [cx + 40, cy + 15], [cx - 40, cy + 15]], float)
+    f = np.asarray(feature, np.float32)
+    return TextRegion(quad, text, 0.9, 0.9, f / np.linalg.norm(f), None)
+
+
+def test_fusion_merges_two_views_of_one_sign_and_keeps_two_signs_apart():
+    fusion = build("fusion", "ovir3d")
+    a = _region(320, 240, [1, 0.1, 0])
+    fusion.integrate([a], _obs(5.0, t=0.0))
+    # the same sign from a slightly different view: similar feature, same place
+    fusion.integrate([_region(330, 240, [1, 0.15, 0.05])], _obs(5.0, t=1.0))
+    assert len(fusion.instances) == 1 and fusion.instances[0].n == 2
+    # a different sign: another feature at about the same place
+    fusion.integrate([_region(320, 240, [0, 1, 0])], _obs(5.0, t=2.0))
+    # and the same feature 6 m further (beyond gamma_d = 3 m)
+    fusion.integrate([_region(320, 240, [1, 0.1, 0])], _obs(11.0, t=3.0))
+    assert len(fusion.instances) == 3
+    inst = max(fusion.instances, key=lambda i: i.n)
+    assert inst.centroid == pytest.approx([5.0, -0.08, 0.0], abs=0.2)  # 5 m ahead of the camera
+    single = build("fusion", "single-view")
+    single.integrate([a], _obs(5.0))
+    single.integrate([a], _obs(5.0, t=1))
+    assert len(single.instances) == 1 and single.instances[0].n == 1
+
+
+def test_nan_or_zero_depth_inside_a_region_is_skipped():
+    fusion = build("fusion", "ovir3d")
+    assert fusion.integrate([_region(320, 240, [1, 0, 0])], _obs(np.nan)) == []
+    assert fusion.integrate([_region(320, 240, [1, 0, 0])], _obs(0.0)) == []
+    assert fusion.skipped_no_depth == 2 and fusion.instances == []
+
+
+# ---------------------------------------------------------------- bench
+
+
+def test_bench_recall_on_a_dataset_folder(tmp_path, cli):
+    from sigframe_plugins.generators import _plain_render
+
+    rows = []
+    for k, name in enumerate(["Briketenia", "CHIMAC", "Circle K"]):
+        img = _plain_render(name, 48, fg=(250, 250, 250), bg=(30, 60, 90))
+        canvas = __import__("PIL.Image", fromlist=["Image"]).new("RGB", (640, 480), (200, 200, 200))
+        canvas.paste(img, (100, 150))
+        canvas.save(tmp_path / f"v{k}.png")
+        rows.append([f"v{k}.png", name, 100, 150, 100 + img.size[0], 150 + img.size[1]])
+    with (tmp_path / "labels.csv").open("w", newline="") as fh:
+        csv.writer(fh).writerows([["file", "text", "x0", "y0", "x1", "y1"], *rows])
+    (tmp_path / "names.txt").write_text("Briketenia\nCHIMAC\nCircle K\n梨满園\n", encoding="utf-8")
+    cfg = tmp_path / "font.yaml"
+    cfg.write_text("spotter: {name: ppocr}\ngenerator: {name: font}\nrecognizer: {name: retrieval}\n")
+    res = cli("bench", "recall", "--dataset", tmp_path, "--config", cfg, "--out", tmp_path / "out")
+    assert res.exit_code == 0, res.output
+    doc = json.loads((tmp_path / "out" / "results.json").read_text())
+    r = doc["recognizers"]["font"]
+    assert r["recall@1"] == 1.0 and r["recall@2"] == 1.0 and r["views"] == 3
+    assert (tmp_path / "out" / "table.md").read_text().startswith("Recall rates")
+    assert (tmp_path / "out" / "recall.png").exists()
+
+
+def test_bench_recall_bad_dataset(tmp_path, cli):
+    (tmp_path / "labels.csv").write_text("file,text\nmissing.png,A\n")
+    from conftest import run_sigframe
+
+    proc = run_sigframe("bench", "recall", "--dataset", tmp_path, "--out", tmp_path / "o")
+    assert proc.returncode == 2 and "labels.csv:2: missing.png does not exist" in proc.stderr
