@@ -16,7 +16,11 @@ def test_plugins_lists_components_by_kind(cli):
     by_kind = {}
     for c in doc["components"]:
         by_kind.setdefault(c["kind"], []).append(c["name"])
-    assert by_kind == {"venue": ["image", "json", "osm-indoor"], "route": ["tsp"], "environment": ["sim-mall"]}
+    assert by_kind == {
+        "venue": ["image", "json", "osm-indoor"], "route": ["tsp"], "environment": ["sim-mall"],
+        "spotter": ["ppocr"], "generator": ["folder", "font", "synth"], "recognizer": ["ocr-edit", "retrieval"],
+        "fusion": ["ovir3d", "single-view"],
+    }
     sim = next(c for c in doc["components"] if c["name"] == "sim-mall")
     params = {p["name"]: p["default"] for p in sim["params"]}
     assert params["camera.hfov_deg"] == 70.5 and params["robot.v_max"] == 0.8  # Table I, flattened

@@ -34,7 +34,7 @@ def test_builtin_plugins_register_through_entry_points():
 def test_no_placeholder_components_are_registered():
     # kinds not implemented yet stay empty rather than holding stubs
     registry = build_registry()
-    for kind in (Kind.RECOGNIZER, Kind.PLANNER, Kind.ALIGNER, Kind.FUSION):
+    for kind in (Kind.PLANNER, Kind.ALIGNER, Kind.PATH_PLANNER, Kind.MAPPER):
         assert registry.names(kind) == []
 
 
