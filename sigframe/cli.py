@@ -164,6 +164,29 @@ def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | No
     click.echo(f"wrote {out} and {png}")
 
 
+# ---------------------------------------------------------------- run
+
+
+@main.command("run")
+@click.argument("config", type=click.Path(path_type=Path))
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="dotted override")
+@click.option("--out", "out", type=click.Path(path_type=Path), default=None, help="output folder (default: run.out_dir)")
+@click.option("--quiet", is_flag=True, help="no progress bar")
+def run_cmd(config: Path, overrides: tuple[str, ...], out: Path | None, quiet: bool) -> None:
+    """Run one exploration episode (Algorithm 1); write metrics.json, the trajectory and the signage map."""
+    from .pipeline import run_episode
+
+    cfg = load_config(config, overrides)
+    out = out or cfg.run.out_dir
+    if out is None:
+        raise SigframeError(f"{config}: no output folder: pass --out DIR or set run.out_dir")
+    metrics = run_episode(cfg, Path(out), show_progress=not quiet)
+    keys = ("signs_recognized", "signs_total", "false_recognitions", "coverage", "time_per_sign_s",
+            "sim_time_s", "wall_time_s", "path_length_m", "stop_reason")
+    click.echo(json.dumps({k: metrics[k] for k in keys}, ensure_ascii=False))
+    click.echo(f"wrote {out}/metrics.json, trajectory.png, signage_map.json")
+
+
 # ---------------------------------------------------------------- sim
 
 

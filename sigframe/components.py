@@ -11,10 +11,12 @@ from typing import ClassVar, Collection, Sequence
 
 from .registry import Component, Kind
 from .signage import Match, TextEvidence, TextInstance
+from .alignment import Similarity2D
 from .truth import WorldTruth
 import numpy as np
 
-from .types import Observation, PathCommand, Pose2D, TextRegion, VelocityCommand
+from .mapping import OccupancyGrid
+from .types import Frontier, Goal, Observation, PathCommand, Pose2D, TextRegion, VelocityCommand, Viewpoint
 from .venue.model import VenueMap
 from .venue.topology import LandmarkRoute
 
@@ -155,3 +157,60 @@ class Fusion(Component, abc.ABC):
     @abc.abstractmethod
     def instances(self) -> list[TextInstance]:
         """Every instance of the bank."""
+
+
+class Mapper(Component, abc.ABC):
+    """Builds the 2D occupancy grid from LiDAR (paper V-A: OctoMap squeezed to 2D)."""
+
+    kind: ClassVar[Kind] = Kind.MAPPER
+
+    @abc.abstractmethod
+    def integrate(self, obs: Observation) -> None:
+        """Add one scan (dynamic points removed first)."""
+
+    @property
+    @abc.abstractmethod
+    def grid(self) -> OccupancyGrid:
+        """The current occupancy grid."""
+
+
+class FrontierDetector(Component, abc.ABC):
+    """Frontier points of the map (paper IV-C: after Umari and Mukhopadhyay)."""
+
+    kind: ClassVar[Kind] = Kind.FRONTIER_DETECTOR
+
+    @abc.abstractmethod
+    def detect(self, grid: OccupancyGrid, pose: Pose2D) -> list[Frontier]:
+        """Current frontiers, stale ones filtered out."""
+
+
+class Aligner(Component, abc.ABC):
+    """Venue-map-to-world similarity transform from recognised landmarks (paper IV-C)."""
+
+    kind: ClassVar[Kind] = Kind.ALIGNER
+
+    @abc.abstractmethod
+    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray) -> Similarity2D | None:
+        """world ~ s R map + t from >= 2 correspondences; None if degenerate."""
+
+
+class Planner(Component, abc.ABC):
+    """Next-best-pose selection among frontiers and viewpoints (paper IV-C, Eqs. 3-5)."""
+
+    kind: ClassVar[Kind] = Kind.PLANNER
+
+    @abc.abstractmethod
+    def select(self, pose: Pose2D, frontiers: Sequence[Frontier], viewpoints: Sequence[Viewpoint],
+               subgoal_xy: np.ndarray | None) -> Goal | None:
+        """The candidate with the highest utility; None when there is none."""
+
+
+class PathPlanner(Component, abc.ABC):
+    """Collision-free path on the occupancy grid (paper IV-C: Informed RRT*, OMPL)."""
+
+    kind: ClassVar[Kind] = Kind.PATH_PLANNER
+
+    @abc.abstractmethod
+    def plan(self, grid: OccupancyGrid, start: tuple[float, float], goal: tuple[float, float],
+             robot_radius: float) -> list[tuple[float, float]] | None:
+        """Waypoints from start to goal, or None when there is no path."""

@@ -45,6 +45,15 @@ class RunSection(BaseModel):
         600.0, gt=0, description="the episode stops at this simulated time (s)"
     )
     out_dir: Path | None = Field(None, description="where outputs go (the CLI's --out wins)")
+    step_s: float = Field(1.0, gt=0, description="simulated seconds between observations (perception rate)")
+    perception_period_s: float = Field(1.0, gt=0, description="simulated seconds between spotter runs")
+    replan_s: float = Field(2.0, gt=0, description="fixed replanning period (paper: a fixed replan rate)")
+    viewpoint_distance_m: float = Field(3.0, gt=0, description="viewpoints stand this far in front of a sign")
+    viewpoint_min_score: float = Field(0.5, description="text instances scoring this much get a viewpoint")
+    confirm_score: float = Field(0.85, description="recognised with this score: no viewpoint needed")
+    stuck_limit: int = Field(15, ge=1, description="consecutive planning failures before stopping as stuck")
+    switch_margin: float = Field(1.0, ge=0, description="a new goal must beat the current one by this utility")
+    safety_margin_m: float = Field(0.25, ge=0, description="paths keep this much more than the robot radius from walls")
 
 
 PipelineConfigModel: type[BaseModel] = create_model(  # one optional section per Kind

@@ -127,3 +127,31 @@ class TextRegion:
     def area(self) -> float:
         x0, y0, x1, y1 = self.box
         return (x1 - x0) * (y1 - y0)
+
+
+@dataclass(frozen=True)
+class Frontier:
+    """A frontier point f: free space bordering unknown, with its information gain (unknown m^2 nearby)."""
+
+    xy: tuple[float, float]
+    gain: float
+
+
+@dataclass(frozen=True)
+class Viewpoint:
+    """A pose from which to read a sign candidate better (paper IV-C, exploitation)."""
+
+    pose: Pose2D
+    score: float  # s_v: the recognition score of the sign's text
+    instance_id: int
+
+
+@dataclass(frozen=True)
+class Goal:
+    """The next best pose c_{t+1} and why it was chosen."""
+
+    xy: tuple[float, float]
+    yaw: float | None
+    kind: str  # "frontier" | "viewpoint"
+    utility: float
+    ref: int | None = None  # viewpoint's instance id

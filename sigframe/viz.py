@@ -96,3 +96,49 @@ def draw_lidar(obs: Observation, out: str | Path, radius: float = 25.0) -> Path:
     fig.savefig(out)
     plt.close(fig)
     return out
+
+
+def draw_episode(episode, metrics: dict, out: str | Path) -> Path:
+    """Trajectory over the true map, with recognised signs, frontiers, viewpoints and the aligned venue map."""
+    from .alignment import venue_to_right_handed
+
+    family = matplotlib_cjk_family()
+    fontkw = {"fontfamily": family} if family else {}
+    truth = episode.env.truth()
+    xs = [p[0] for ring in truth.walkable for p in ring]
+    ys = [p[1] for ring in truth.walkable for p in ring]
+    aspect = (max(ys) - min(ys) + 10) / (max(xs) - min(xs) + 10)
+    fig, ax = plt.subplots(figsize=(13, max(4.0, min(13.0, 13 * aspect))), dpi=110)
+    draw_world(truth, None, ax=ax)
+    traj = np.array([(x, y) for _, x, y, _ in episode.log.trajectory])
+    if len(traj):
+        ax.plot(traj[:, 0], traj[:, 1], "-", color="#d62728", lw=2.0, zorder=7, label="trajectory (true)")
+        ax.plot(*traj[0], "o", color="#2ca02c", ms=9, zorder=8, label="start")
+    for r in episode.log.recognitions:
+        ax.plot(r.centroid[0], r.centroid[1], "*" if r.correct else "X", ms=14, zorder=9,
+                color="#2ca02c" if r.correct else "#000000")
+        ax.annotate(f"{r.name} ({r.t:.0f} s)", r.centroid[:2], xytext=(6, -10), textcoords="offset points",
+                    fontsize=8, color="#1a6e1a" if r.correct else "#000000", zorder=9, **fontkw)
+    if episode.log.frontiers:
+        f = np.array([fr.xy for fr in episode.log.frontiers])
+        ax.plot(f[:, 0], f[:, 1], "^", color="#9467bd", ms=6, zorder=8, label="frontiers (last)")
+    if episode.log.viewpoints:
+        v = np.array([(vp.pose.x, vp.pose.y) for vp in episode.log.viewpoints])
+        ax.plot(v[:, 0], v[:, 1], "s", color="#17becf", ms=6, zorder=8, label="viewpoints (last)")
+    T = episode.log.alignment
+    if T is not None:
+        venue = episode.env.venue_map()
+        pts = T.apply(venue_to_right_handed([lm.position for lm in venue.landmarks], venue.frame))
+        ax.plot(pts[:, 0], pts[:, 1], "P", color="#ff7f0e", ms=9, zorder=8, label="venue map, aligned")
+        for lm, p in zip(venue.landmarks, pts):
+            ax.annotate(lm.name, p, xytext=(4, 4), textcoords="offset points", fontsize=7, color="#b35900", **fontkw)
+    ax.legend(loc="upper right", fontsize=8)
+    planner = episode.cfg.component("planner").info.name
+    ax.set_title(f"{truth.name} | {planner}: {metrics['signs_recognized']}/{metrics['signs_total']} signs, "
+                 f"{metrics['false_recognitions']} wrong, {metrics['sim_time_s']:.0f} s simulated, "
+                 f"stop: {metrics['stop_reason']} (simulated)", fontsize=10)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out)
+    plt.close(fig)
+    return out

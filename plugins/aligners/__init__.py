@@ -1,4 +1,149 @@
-"""Venue-map-to-world aligners (paper IV-C): MAGSAC + Levenberg-Marquardt, RANSAC, ICP.
+"""Venue-map-to-world alignment (paper IV-C): similarity transform with scale from >= 2 landmarks."""
 
-Not implemented yet, so nothing here is registered (see the exploration issue).
-"""
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+from typing import ClassVar
+
+import numpy as np
+from pydantic import Field
+from scipy.optimize import least_squares
+
+from sigframe import hookimpl
+from sigframe.alignment import Similarity2D
+from sigframe.components import Aligner
+from sigframe.registry import Params
+
+log = logging.getLogger(__name__)
+
+
+def _degenerate(map_xy: np.ndarray, world_xy: np.ndarray, min_spread: float) -> str | None:
+    if len(map_xy) < 2:
+        return "fewer than 2 landmarks"
+    spread_m = np.linalg.norm(map_xy - map_xy.mean(0), axis=1).max()
+    spread_w = np.linalg.norm(world_xy - world_xy.mean(0), axis=1).max()
+    if spread_m < 1e-6 or spread_w < min_spread:
+        return "landmarks coincide (duplicate positions)"
+    return None
+
+
+def _refine(T: Similarity2D, map_xy, world_xy, weights, loss: str = "soft_l1", f_scale: float = 2.0) -> Similarity2D:
+    """Levenberg-Marquardt (scipy, robust loss) on weighted residuals world - s R map - t."""
+    def residual(x):
+        s, th, tx, ty = x
+        c, sn = math.cos(th), math.sin(th)
+        pred = s * map_xy @ np.array([[c, -sn], [sn, c]]).T + (tx, ty)
+        return ((pred - world_xy) * np.sqrt(weights)[:, None]).ravel()
+
+    x0 = [T.scale, T.theta, *T.t]
+    method = "lm" if loss == "linear" and len(map_xy) * 2 >= 4 else "trf"
+    sol = least_squares(residual, x0, method=method, loss=loss if method == "trf" else "linear", f_scale=f_scale)
+    s, th, tx, ty = sol.x
+    return Similarity2D(float(s), float(th), (float(tx), float(ty)))
+
+
+def _finish(T: Similarity2D, map_xy, world_xy, threshold: float) -> Similarity2D:
+    err = np.linalg.norm(T.apply(map_xy) - world_xy, axis=1)
+    inl = err < threshold
+    rms = float(np.sqrt(np.mean(err[inl] ** 2))) if inl.any() else float("inf")
+    log.info("alignment: scale %.4f, theta %.1f deg, %d/%d inliers, rms %.2f m",
+             T.scale, math.degrees(T.theta), int(inl.sum()), len(err), rms)
+    return Similarity2D(T.scale, T.theta, T.t, int(inl.sum()), rms)
+
+
+class MagsacAligner(Aligner):
+    """Similarity with scale by MAGSAC++-style scoring and Levenberg-Marquardt refinement (paper IV-C).
+
+    Every 2-landmark minimal sample gives a hypothesis (all pairs up to
+    ``max_hypotheses``, else random ones); each is scored by the MAGSAC++
+    quality, residuals marginalised over noise scales up to ``sigma_max``
+    instead of one inlier threshold; the best is refined by iteratively
+    reweighted least squares with the MAGSAC++ weights, then by
+    Levenberg-Marquardt (scipy). Collinear sets are fine for a similarity;
+    coincident ones are refused. OpenCV's estimateAffinePartial2D has no MAGSAC.
+    """
+
+    name: ClassVar[str] = "magsac"
+
+    class Params(Params):
+        sigma_max_m: float = Field(6.0, gt=0, description="largest noise scale marginalised over (m)")
+        inlier_m: float = Field(6.0, gt=0, description="residual threshold reported as inliers (m)")
+        max_hypotheses: int = Field(2000, ge=1)
+        min_spread_m: float = Field(1.0, gt=0, description="world landmarks closer than this are degenerate")
+        seed: int = 0
+
+    def _weights(self, r: np.ndarray) -> np.ndarray:
+        # marginalise a Gaussian inlier model over sigma in (0, sigma_max]: w(r) = mean_k exp(-r^2 / 2 s_k^2)
+        sig = np.linspace(self.params.sigma_max_m / 10, self.params.sigma_max_m, 10)
+        w = np.exp(-(r[:, None] ** 2) / (2 * sig[None] ** 2)).mean(axis=1)
+        w[r > 3 * self.params.sigma_max_m] = 0.0
+        return w
+
+    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray) -> Similarity2D | None:
+        map_xy, world_xy = np.asarray(map_xy, float), np.asarray(world_xy, float)
+        why = _degenerate(map_xy, world_xy, self.params.min_spread_m)
+        if why:
+            log.info("alignment refused: %s", why)
+            return None
+        n = len(map_xy)
+        pairs = list(itertools.combinations(range(n), 2))
+        if len(pairs) > self.params.max_hypotheses:
+            rng = np.random.default_rng(self.params.seed)
+            pairs = [pairs[i] for i in rng.choice(len(pairs), self.params.max_hypotheses, replace=False)]
+        best, best_q = None, -1.0
+        for i, j in pairs:
+            T = Similarity2D.from_two(map_xy[[i, j]], world_xy[[i, j]])
+            if T is None or T.scale <= 0:
+                continue
+            q = float(self._weights(np.linalg.norm(T.apply(map_xy) - world_xy, axis=1)).sum())
+            if q > best_q:
+                best, best_q = T, q
+        if best is None:
+            return None
+        T = best
+        for _ in range(5):  # IRLS with MAGSAC++ weights
+            w = self._weights(np.linalg.norm(T.apply(map_xy) - world_xy, axis=1))
+            if w.sum() < 1e-9:
+                break
+            T = _refine(T, map_xy, world_xy, w + 1e-9, loss="linear")
+        return _finish(T, map_xy, world_xy, self.params.inlier_m)
+
+
+class RansacAligner(Aligner):
+    """Similarity with scale by OpenCV RANSAC (cv2.estimateAffinePartial2D), then LM refinement."""
+
+    name: ClassVar[str] = "ransac"
+
+    class Params(Params):
+        threshold_m: float = Field(6.0, gt=0, description="RANSAC reprojection threshold (m)")
+        min_spread_m: float = Field(1.0, gt=0)
+
+    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray) -> Similarity2D | None:
+        import cv2
+
+        map_xy, world_xy = np.asarray(map_xy, float), np.asarray(world_xy, float)
+        why = _degenerate(map_xy, world_xy, self.params.min_spread_m)
+        if why:
+            log.info("alignment refused: %s", why)
+            return None
+        if len(map_xy) == 2:
+            T = Similarity2D.from_two(map_xy, world_xy)
+        else:
+            M, inl = cv2.estimateAffinePartial2D(map_xy.astype(np.float32), world_xy.astype(np.float32),
+                                                 method=cv2.RANSAC, ransacReprojThreshold=self.params.threshold_m)
+            if M is None:
+                return None
+            scale = float(math.hypot(M[0, 0], M[1, 0]))
+            T = Similarity2D(scale, float(math.atan2(M[1, 0], M[0, 0])), (float(M[0, 2]), float(M[1, 2])))
+            mask = inl.ravel().astype(bool)
+            if mask.sum() >= 2:
+                T = _refine(T, map_xy[mask], world_xy[mask], np.ones(int(mask.sum())), loss="linear")
+        return _finish(T, map_xy, world_xy, self.params.threshold_m) if T else None
+
+
+@hookimpl
+def sigframe_register_components(registry) -> None:
+    for cls in (MagsacAligner, RansacAligner):
+        registry.add(cls)

@@ -1,4 +1,121 @@
-"""Next-best-pose planners (paper IV-C, Eqs. 3-5): signage-aware, RRT exploration, nearest frontier.
+"""Next-best-pose planners (paper IV-C, Eqs. 3-5; Table I) and the RRT-exploration baseline."""
 
-Not implemented yet, so nothing here is registered (see the exploration issue).
-"""
+from __future__ import annotations
+
+import math
+from typing import ClassVar, Sequence
+
+import numpy as np
+from pydantic import Field
+
+from sigframe import hookimpl
+from sigframe.components import Planner
+from sigframe.registry import Params
+from sigframe.types import Frontier, Goal, Pose2D, Viewpoint
+
+
+def directional_heuristic(p: np.ndarray, f: np.ndarray, g: np.ndarray) -> float:
+    """h(f) = (p - f).(p - g) / (|p - f| |p - g|): cosine between the ways to f and to g (Eq. 3)."""
+    a, b = p - f, p - g
+    na, nb = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    if na < 1e-9 or nb < 1e-9:
+        return 0.0
+    return float(a @ b) / (na * nb)
+
+
+def hysteresis(p: np.ndarray, f: np.ndarray, mu_gain: float, mu_radius: float) -> float:
+    """mu(p, f): mu_gain within mu_radius of the robot, else 1 (Umari's hysteresis gain)."""
+    return mu_gain if float(np.linalg.norm(p - f)) <= mu_radius else 1.0
+
+
+class TableIParams(Params):
+    eta: float = Field(0.1, ge=0, description="Table I eta: weight of the navigation cost")
+    lambda_: float = Field(5.0, ge=0, alias="lambda", description="Table I lambda: weight of the heuristic")
+    mu_gain: float = Field(5.0, ge=1, description="Table I mu_gain: hysteresis gain")
+    mu_radius: float = Field(10.0, ge=0, description="Table I mu_radius (m)")
+    gain_norm_m2: float = Field(28.3, gt=0, description="information gain that counts as 1 (a 3 m disc)")
+
+    model_config = {**Params.model_config, "populate_by_name": True}
+
+
+class SignageAwarePlanner(Planner):
+    """Venue-map-guided exploration-exploitation (paper IV-C, Eqs. 3-5; Table I defaults).
+
+    U_f = lambda mu(p, f) h(f) - eta d(p, f) toward the back-projected next route
+    landmark; before two landmarks are found (no subgoal), h is replaced by the
+    normalised information gain G. U_v = beta s_v - eta d(p, v) for viewpoints.
+    The candidate of highest utility U (Eq. 5) is the next best pose.
+    """
+
+    name: ClassVar[str] = "signage-aware"
+
+    class Params(TableIParams):
+        beta: float = Field(9.0, ge=0, description="Table I beta: exploration-exploitation balance")
+
+    def frontier_utility(self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None) -> float:
+        q = self.params
+        fx = np.asarray(f.xy)
+        drive = directional_heuristic(p, fx, subgoal) if subgoal is not None else min(1.0, f.gain / q.gain_norm_m2)
+        return q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * drive - q.eta * float(np.linalg.norm(p - fx))
+
+    def viewpoint_utility(self, p: np.ndarray, v: Viewpoint) -> float:
+        q = self.params
+        return q.beta * v.score - q.eta * float(np.hypot(v.pose.x - p[0], v.pose.y - p[1]))
+
+    def select(self, pose, frontiers, viewpoints, subgoal_xy):
+        p = np.array([pose.x, pose.y])
+        best: Goal | None = None
+        for f in frontiers:
+            u = self.frontier_utility(p, f, subgoal_xy)
+            if best is None or u > best.utility:
+                best = Goal(f.xy, None, "frontier", u)
+        for v in viewpoints:
+            u = self.viewpoint_utility(p, v)
+            if best is None or u > best.utility:
+                best = Goal((v.pose.x, v.pose.y), v.pose.yaw, "viewpoint", u, v.instance_id)
+        return best
+
+
+class RrtExplorationPlanner(Planner):
+    """The paper's baseline (Umari & Mukhopadhyay): frontier utility with information gain, no venue map.
+
+    U_f = lambda mu(p, f) G(f) - eta d(p, f); the same signage understanding
+    runs, but viewpoints and the venue map do not steer the robot.
+    """
+
+    name: ClassVar[str] = "rrt-exploration"
+
+    class Params(TableIParams):
+        beta: float = Field(9.0, ge=0, description="unused: kept so configs can switch planners")
+
+    def select(self, pose, frontiers, viewpoints, subgoal_xy):
+        q = self.params
+        p = np.array([pose.x, pose.y])
+        best = None
+        for f in frontiers:
+            fx = np.asarray(f.xy)
+            u = q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * min(1.0, f.gain / q.gain_norm_m2) - q.eta * float(np.linalg.norm(p - fx))
+            if best is None or u > best.utility:
+                best = Goal(f.xy, None, "frontier", u)
+        return best
+
+
+class NearestFrontierPlanner(Planner):
+    """Classic nearest-frontier exploration (Yamauchi 1997): the closest frontier, nothing else."""
+
+    name: ClassVar[str] = "nearest-frontier"
+
+    class Params(Params):
+        pass
+
+    def select(self, pose, frontiers, viewpoints, subgoal_xy):
+        if not frontiers:
+            return None
+        f = min(frontiers, key=lambda f: math.hypot(f.xy[0] - pose.x, f.xy[1] - pose.y))
+        return Goal(f.xy, None, "frontier", -math.hypot(f.xy[0] - pose.x, f.xy[1] - pose.y))
+
+
+@hookimpl
+def sigframe_register_components(registry) -> None:
+    for cls in (SignageAwarePlanner, RrtExplorationPlanner, NearestFrontierPlanner):
+        registry.add(cls)

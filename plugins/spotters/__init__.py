@@ -54,7 +54,7 @@ class PPOCRSpotter(Spotter):
     name: ClassVar[str] = "ppocr"
 
     class Params(Params):
-        det_limit_side_len: int = Field(960, ge=320, description="longest side fed to the detector")
+        det_limit_side_len: int = Field(512, ge=320, description="longest side fed to the detector (512: best recall and speed on the simulated bench)")
         det_limit_type: str = Field("max", pattern="^(max|min)$")
         det_thresh: float = Field(0.3, ge=0, le=1, description="DB binarisation threshold")
         det_box_thresh: float = Field(0.5, ge=0, le=1, description="DB box score threshold")

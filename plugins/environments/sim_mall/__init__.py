@@ -379,18 +379,31 @@ def _wrap(a: float) -> float:
 
 
 def _pure_pursuit(pose: Pose2D, waypoints, v_max: float, omega_max: float, lookahead: float = 0.8):
-    """Velocity towards the first waypoint beyond ``lookahead``; turn in place when facing away."""
-    target = None
-    for wx, wy in waypoints:
-        if math.hypot(wx - pose.x, wy - pose.y) > lookahead:
-            target = (wx, wy)
+    """Velocity towards the path point ``lookahead`` ahead of the closest one; turn in place when facing away."""
+    if not waypoints:
+        return 0.0, 0.0
+    pts = np.asarray(waypoints, dtype=float)
+    here = np.array([pose.x, pose.y])
+    # the closest point on the path, then walk ``lookahead`` further along it
+    best_k, best_d, best_q = 0, math.inf, pts[0]
+    for k in range(max(1, len(pts) - 1)):
+        a, b = pts[k], pts[min(k + 1, len(pts) - 1)]
+        ab = b - a
+        u = float(np.clip((here - a) @ ab / (ab @ ab), 0, 1)) if ab @ ab > 0 else 0.0
+        q = a + u * ab
+        d = float(np.linalg.norm(here - q))
+        if d < best_d:
+            best_k, best_d, best_q = k, d, q
+    target, left, prev = pts[-1], lookahead, best_q
+    for k in range(best_k + 1, len(pts)):
+        seg = float(np.linalg.norm(pts[k] - prev))
+        if seg >= left:
+            target = prev + (pts[k] - prev) * (left / seg)
             break
-    if target is None:
-        if not waypoints:
-            return 0.0, 0.0
-        target = waypoints[-1]
-        if math.hypot(target[0] - pose.x, target[1] - pose.y) < 0.1:
-            return 0.0, 0.0
+        left -= seg
+        prev = pts[k]
+    if float(np.linalg.norm(pts[-1] - here)) < 0.1:
+        return 0.0, 0.0
     err = _wrap(math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.yaw)
     omega = float(np.clip(2.0 * err, -omega_max, omega_max))
     v = 0.0 if abs(err) > math.radians(60) else v_max * math.cos(err)

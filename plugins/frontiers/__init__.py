@@ -1,0 +1,183 @@
+"""Frontier detection (paper IV-C: after Umari and Mukhopadhyay, IROS 2017)."""
+
+from __future__ import annotations
+
+import math
+from typing import ClassVar
+
+import cv2
+import numpy as np
+from pydantic import Field
+
+from sigframe import hookimpl
+from sigframe.components import FrontierDetector
+from sigframe.mapping import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from sigframe.registry import Params
+from sigframe.types import Frontier, Pose2D
+
+
+def information_gain(grid: OccupancyGrid, state: np.ndarray, points: np.ndarray, radius: float) -> np.ndarray:
+    """Unknown area (m^2) within ``radius`` of each point: the gain G of a frontier."""
+    unknown = (state == UNKNOWN).astype(np.float32)
+    k = max(1, int(radius / grid.resolution))
+    integral = cv2.integral(unknown)
+    cells = grid.to_cell(points)
+    r = np.clip(cells[:, 0], 0, grid.shape[0] - 1)
+    c = np.clip(cells[:, 1], 0, grid.shape[1] - 1)
+    r0, r1 = np.clip(r - k, 0, grid.shape[0]), np.clip(r + k + 1, 0, grid.shape[0])
+    c0, c1 = np.clip(c - k, 0, grid.shape[1]), np.clip(c + k + 1, 0, grid.shape[1])
+    total = integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
+    return total * grid.resolution**2
+
+
+class GridFrontiers(FrontierDetector):
+    """Frontier cells (free, next to unknown, away from obstacles) clustered by connectivity."""
+
+    name: ClassVar[str] = "grid"
+
+    class Params(Params):
+        min_cluster_cells: int = Field(8, ge=1)
+        gain_radius_m: float = Field(3.0, gt=0)
+        min_gain_m2: float = Field(1.0, ge=0, description="frontiers with less unknown area around are dropped")
+        clearance_m: float = Field(0.35, ge=0)
+
+    def detect(self, grid: OccupancyGrid, pose: Pose2D) -> list[Frontier]:
+        p = self.params
+        grid = grid.crop(grid.known_window())
+        state = grid.state()
+        if state.size == 0:
+            return []
+        unknown = (state == UNKNOWN).astype(np.uint8)
+        near_unknown = cv2.dilate(unknown, np.ones((3, 3), np.uint8)).astype(bool)
+        occ = (state == OCCUPIED).astype(np.uint8)
+        clear = cv2.distanceTransform(1 - occ, cv2.DIST_L2, 3) * grid.resolution >= p.clearance_m
+        mask = ((state == FREE) & near_unknown & clear).astype(np.uint8)
+        n, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        out = []
+        points = []
+        ys, xs = np.nonzero(labels)
+        lab = labels[ys, xs]
+        order = np.argsort(lab, kind="stable")
+        ys, xs, lab = ys[order], xs[order], lab[order]
+        bounds = np.searchsorted(lab, np.arange(1, n + 1))
+        for k in range(1, n):
+            if stats[k, cv2.CC_STAT_AREA] < p.min_cluster_cells:
+                continue
+            rows, cols = ys[bounds[k - 1]: bounds[k]], xs[bounds[k - 1]: bounds[k]]
+            cx, cy = centroids[k]
+            j = int(np.argmin((cols - cx) ** 2 + (rows - cy) ** 2))  # the member cell nearest the centroid
+            points.append(grid.to_world(np.array([[rows[j], cols[j]]]))[0])
+        if not points:
+            return []
+        points = np.array(points)
+        gains = information_gain(grid, state, points, p.gain_radius_m)
+        for xy, g in zip(points, gains):
+            if g >= p.min_gain_m2:
+                out.append(Frontier((float(xy[0]), float(xy[1])), float(g)))
+        return out
+
+
+class RrtFrontiers(FrontierDetector):
+    """RRT-based frontier detection (Umari & Mukhopadhyay, IROS 2017): a global and a local tree.
+
+    Both trees grow in known free space; an edge that reaches unknown space
+    marks a frontier point there. The global tree persists; the local tree is
+    restarted at the robot whenever it finds a frontier. Stored frontiers are
+    filtered every call: those no longer next to unknown space, or in occupied
+    space, are dropped; close ones are merged.
+    """
+
+    name: ClassVar[str] = "rrt"
+
+    class Params(Params):
+        global_eta_m: float = Field(3.0, gt=0, description="global tree growth step")
+        local_eta_m: float = Field(1.0, gt=0, description="local tree growth step")
+        iterations: int = Field(400, ge=10, description="samples per tree per call")
+        local_radius_m: float = Field(12.0, gt=0)
+        merge_radius_m: float = Field(1.5, gt=0)
+        gain_radius_m: float = Field(3.0, gt=0)
+        min_gain_m2: float = Field(1.0, ge=0)
+        seed: int = 0
+
+    def __init__(self, params=None) -> None:
+        super().__init__(params)
+        self._rng = np.random.default_rng(self.params.seed)
+        self._global: np.ndarray | None = None
+        self._points: list[np.ndarray] = []
+
+    def _grow(self, nodes: np.ndarray, state, grid, eta, lo, hi, iters):
+        found = []
+        nodes = list(nodes)
+        for _ in range(iters):
+            target = self._rng.uniform(lo, hi)
+            arr = np.asarray(nodes)
+            near = arr[int(np.argmin(np.sum((arr - target) ** 2, axis=1)))]
+            d = target - near
+            dist = float(np.linalg.norm(d))
+            if dist < 1e-6:
+                continue
+            new = near + d / dist * min(eta, dist)
+            verdict, at = _segment(grid, state, near, new)
+            if verdict == "unknown":
+                found.append(at)
+            elif verdict == "free":
+                nodes.append(new)
+        return np.asarray(nodes), found
+
+    def detect(self, grid: OccupancyGrid, pose: Pose2D) -> list[Frontier]:
+        p = self.params
+        grid = grid.crop(grid.known_window())
+        state = grid.state()
+        known = np.argwhere(state != UNKNOWN)
+        if not len(known):
+            return []
+        lo = grid.to_world(known.min(axis=0)[None])[0] - 5.0
+        hi = grid.to_world(known.max(axis=0)[None])[0] + 5.0
+        robot = np.array([pose.x, pose.y])
+        if self._global is None:
+            self._global = robot[None]
+        self._global, found_g = self._grow(self._global, state, grid, p.global_eta_m, lo, hi, p.iterations)
+        _, found_l = self._grow(robot[None], state, grid, p.local_eta_m, robot - p.local_radius_m,
+                                robot + p.local_radius_m, p.iterations)
+        self._points.extend(found_g + found_l)
+        # filter: keep points still on a frontier, merge near ones
+        kept: list[np.ndarray] = []
+        for pt in self._points:
+            cell = grid.to_cell(pt)[0]
+            r, c = cell
+            win = state[max(0, r - 3): r + 4, max(0, c - 3): c + 4]
+            if not win.size or state[np.clip(r, 0, grid.shape[0] - 1), np.clip(c, 0, grid.shape[1] - 1)] == OCCUPIED:
+                continue
+            if not (win == UNKNOWN).any() or not (win == FREE).any():
+                continue
+            if all(np.linalg.norm(pt - q) > p.merge_radius_m for q in kept):
+                kept.append(pt)
+        self._points = kept
+        if not kept:
+            return []
+        pts = np.asarray(kept)
+        gains = information_gain(grid, state, pts, p.gain_radius_m)
+        return [Frontier((float(x), float(y)), float(g)) for (x, y), g in zip(pts, gains) if g >= p.min_gain_m2]
+
+
+def _segment(grid: OccupancyGrid, state: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """'occupied' if the segment hits an obstacle, 'unknown' (+ where) if it reaches unknown, else 'free'."""
+    n = max(2, int(np.linalg.norm(b - a) / (grid.resolution * 0.7)) + 1)
+    pts = a + (b - a) * np.linspace(0, 1, n)[:, None]
+    cells = grid.to_cell(pts)
+    inside = grid.inside(cells)
+    if not inside.all():
+        return "occupied", None
+    vals = state[cells[:, 0], cells[:, 1]]
+    for k, v in enumerate(vals):
+        if v == OCCUPIED:
+            return "occupied", None
+        if v == UNKNOWN:
+            return "unknown", pts[max(0, k - 1)]
+    return "free", None
+
+
+@hookimpl
+def sigframe_register_components(registry) -> None:
+    for cls in (GridFrontiers, RrtFrontiers):
+        registry.add(cls)

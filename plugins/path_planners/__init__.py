@@ -1,0 +1,164 @@
+"""Path planners on the occupancy grid (paper IV-C: Informed RRT* from OMPL) and grid A*."""
+
+from __future__ import annotations
+
+import gc
+import logging
+import math
+from typing import ClassVar
+
+import numpy as np
+from pydantic import Field
+
+from sigframe import hookimpl
+from sigframe.components import PathPlanner
+from sigframe.mapping import OccupancyGrid
+from sigframe.registry import Params
+
+log = logging.getLogger(__name__)
+
+
+def _snap(ok: np.ndarray, cell: np.ndarray, radius_cells: int) -> np.ndarray | None:
+    """The traversable cell nearest to ``cell`` within ``radius_cells``; None if there is none."""
+    r, c = int(cell[0]), int(cell[1])
+    r0, r1 = max(0, r - radius_cells), min(ok.shape[0], r + radius_cells + 1)
+    c0, c1 = max(0, c - radius_cells), min(ok.shape[1], c + radius_cells + 1)
+    ys, xs = np.nonzero(ok[r0:r1, c0:c1])
+    if not len(ys):
+        return None
+    k = int(np.argmin((ys + r0 - r) ** 2 + (xs + c0 - c) ** 2))
+    return np.array([ys[k] + r0, xs[k] + c0])
+
+
+def _prepare(grid: OccupancyGrid, start, goal, robot_radius, allow_unknown, snap_m):
+    window = grid.known_window(margin_cells=int(5 / grid.resolution))
+    sub = grid.crop(window)
+    ok = sub.traversable(robot_radius, allow_unknown=allow_unknown)
+    k = int(snap_m / grid.resolution)
+    s = _snap(ok, sub.to_cell(np.array(start))[0], k)
+    g = _snap(ok, sub.to_cell(np.array(goal))[0], k)
+    return sub, ok, s, g
+
+
+def _simplify(points: np.ndarray, ok: np.ndarray, sub: OccupancyGrid) -> list[tuple[float, float]]:
+    """Drop waypoints while the straight line between the kept ones stays traversable."""
+    out = [points[0]]
+    i = 0
+    while i < len(points) - 1:
+        j = len(points) - 1
+        while j > i + 1 and not _line_ok(points[i], points[j], ok, sub):
+            j -= 1
+        out.append(points[j])
+        i = j
+    return [(float(x), float(y)) for x, y in out]
+
+
+def _line_ok(a, b, ok, sub) -> bool:
+    n = max(2, int(np.linalg.norm(b - a) / (sub.resolution * 0.5)))
+    cells = sub.to_cell(a + (b - a) * np.linspace(0, 1, n)[:, None])
+    inside = sub.inside(cells)
+    return bool(inside.all() and ok[cells[:, 0], cells[:, 1]].all())
+
+
+class GridAStar(PathPlanner):
+    """Shortest path on the inflated grid (scikit-image minimum-cost path), then line-of-sight simplified."""
+
+    name: ClassVar[str] = "astar"
+
+    class Params(Params):
+        allow_unknown: bool = Field(True, description="plan through unknown cells (at extra cost)")
+        unknown_cost: float = Field(3.0, ge=1, description="cost of an unknown cell relative to a free one")
+        snap_m: float = Field(1.5, ge=0, description="start/goal moved to the nearest traversable cell within this")
+
+    def plan(self, grid, start, goal, robot_radius):
+        from skimage.graph import MCP_Geometric
+
+        p = self.params
+        sub, ok, s, g = _prepare(grid, start, goal, robot_radius, p.allow_unknown, p.snap_m)
+        if s is None or g is None:
+            return None
+        cost = np.where(ok, 1.0, np.inf)
+        if p.allow_unknown:
+            known_free = sub.traversable(robot_radius, allow_unknown=False)
+            cost = np.where(ok & ~known_free, p.unknown_cost, cost)
+        mcp = MCP_Geometric(cost)
+        costs, _ = mcp.find_costs([tuple(s)], [tuple(g)])
+        if not np.isfinite(costs[g[0], g[1]]):
+            return None
+        cells = np.array(mcp.traceback(tuple(g)))
+        pts = sub.to_world(cells)
+        return _simplify(pts, ok, sub)
+
+
+class OmplInformedRRTStar(PathPlanner):
+    """Informed RRT* from OMPL (paper IV-C) in the plane, validity = one grid lookup per state.
+
+    Runs for ``time_budget_s`` (the replanning rate bounds it); the solution is
+    simplified by OMPL's path simplifier. OMPL objects are released after each
+    call so the bindings stay quiet at exit.
+    """
+
+    name: ClassVar[str] = "ompl-informed-rrtstar"
+
+    class Params(Params):
+        time_budget_s: float = Field(0.15, gt=0, le=5.0, description="planning time per call")
+        allow_unknown: bool = Field(True)
+        snap_m: float = Field(1.5, ge=0)
+        range_m: float = Field(0.0, ge=0, description="RRT* step; 0: OMPL's default")
+
+    def plan(self, grid, start, goal, robot_radius):
+        from ompl import base as ob
+        from ompl import geometric as og
+        from ompl import util as ou
+
+        ou.setLogLevel(ou.LOG_ERROR)
+        p = self.params
+        sub, ok, s, g = _prepare(grid, start, goal, robot_radius, p.allow_unknown, p.snap_m)
+        if s is None or g is None:
+            return None
+        x0, y0 = sub.origin
+        h, w = ok.shape
+        res = sub.resolution
+
+        def valid(state) -> bool:
+            c = int((state[0] - x0) / res)
+            r = int((state[1] - y0) / res)
+            return 0 <= r < h and 0 <= c < w and bool(ok[r, c])
+
+        space = ob.RealVectorStateSpace(2)
+        bounds = ob.RealVectorBounds(2)
+        bounds.setLow(0, x0)
+        bounds.setHigh(0, x0 + w * res)
+        bounds.setLow(1, y0)
+        bounds.setHigh(1, y0 + h * res)
+        space.setBounds(bounds)
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(valid)
+        si = ss.getSpaceInformation()
+        si.setStateValidityCheckingResolution(res / max(w * res, h * res) / 2)
+        sw, gw = sub.to_world(np.array([s, g]))
+        a, b = space.allocState(), space.allocState()
+        a[0], a[1], b[0], b[1] = float(sw[0]), float(sw[1]), float(gw[0]), float(gw[1])
+        ss.setStartAndGoalStates(a, b)
+        planner = og.InformedRRTstar(si)
+        if p.range_m > 0:
+            planner.setRange(p.range_m)
+        ss.setPlanner(planner)
+        result = None
+        try:
+            solved = ss.solve(p.time_budget_s)
+            if solved and ss.haveExactSolutionPath():
+                path = ss.getSolutionPath()
+                og.PathSimplifier(si).simplifyMax(path)
+                result = [(float(path.getState(i)[0]), float(path.getState(i)[1])) for i in range(path.getStateCount())]
+                del path
+        finally:
+            del planner, ss, si, space, bounds, a, b
+            gc.collect()
+        return result
+
+
+@hookimpl
+def sigframe_register_components(registry) -> None:
+    for cls in (GridAStar, OmplInformedRRTStar):
+        registry.add(cls)

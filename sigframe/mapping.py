@@ -1,0 +1,91 @@
+"""The 2D occupancy grid the planners share (paper V-A: the 3D map squeezed to 2D).
+
+Cells hold log-odds; ``state()`` classifies them as free (0), occupied (1) or
+unknown (-1). World (x, y) metres <-> cell (row, col): row = (y - y0) / res.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+FREE, OCCUPIED, UNKNOWN = 0, 1, -1
+
+
+@dataclass
+class OccupancyGrid:
+    origin: tuple[float, float]  # world (x, y) of cell (0, 0)'s corner
+    resolution: float
+    log_odds: np.ndarray  # (rows, cols) float32
+    free_below: float = -0.4
+    occupied_above: float = 0.85
+
+    @classmethod
+    def empty(cls, bounds: tuple[float, float, float, float], resolution: float) -> OccupancyGrid:
+        x0, y0, x1, y1 = bounds
+        cols = int(math.ceil((x1 - x0) / resolution))
+        rows = int(math.ceil((y1 - y0) / resolution))
+        return cls((x0, y0), resolution, np.zeros((rows, cols), np.float32))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.log_odds.shape
+
+    def to_cell(self, xy: np.ndarray) -> np.ndarray:
+        """(N, 2) world points -> (N, 2) int (row, col); may fall outside the grid."""
+        xy = np.atleast_2d(np.asarray(xy, dtype=float))
+        col = np.floor((xy[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
+        row = np.floor((xy[:, 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        return np.stack([row, col], axis=1)
+
+    def to_world(self, cells: np.ndarray) -> np.ndarray:
+        cells = np.atleast_2d(cells)
+        x = self.origin[0] + (cells[:, 1] + 0.5) * self.resolution
+        y = self.origin[1] + (cells[:, 0] + 0.5) * self.resolution
+        return np.stack([x, y], axis=1)
+
+    def inside(self, cells: np.ndarray) -> np.ndarray:
+        r, c = cells[:, 0], cells[:, 1]
+        return (r >= 0) & (r < self.shape[0]) & (c >= 0) & (c < self.shape[1])
+
+    def state(self) -> np.ndarray:
+        s = np.full(self.shape, UNKNOWN, np.int8)
+        s[self.log_odds <= self.free_below] = FREE
+        s[self.log_odds >= self.occupied_above] = OCCUPIED
+        return s
+
+    def state_at(self, xy) -> int:
+        cell = self.to_cell(np.asarray(xy))[0]
+        if not self.inside(cell[None])[0]:
+            return UNKNOWN
+        v = self.log_odds[cell[0], cell[1]]
+        return FREE if v <= self.free_below else OCCUPIED if v >= self.occupied_above else UNKNOWN
+
+    def traversable(self, robot_radius: float, allow_unknown: bool = False) -> np.ndarray:
+        """Cells whose centre is at least ``robot_radius`` from every occupied cell."""
+        import cv2
+
+        s = self.state()
+        blocked = (s == OCCUPIED).astype(np.uint8)
+        dist = cv2.distanceTransform(1 - blocked, cv2.DIST_L2, 5) * self.resolution
+        ok = dist >= robot_radius
+        return ok & ((s == FREE) | (allow_unknown & (s == UNKNOWN)))
+
+    def known_window(self, margin_cells: int = 10) -> tuple[slice, slice]:
+        """Row and column slices around every known cell: work there, not on the whole grid."""
+        known = np.abs(self.log_odds) > 1e-6
+        rows = np.flatnonzero(known.any(axis=1))
+        cols = np.flatnonzero(known.any(axis=0))
+        if not len(rows):
+            return slice(0, 0), slice(0, 0)
+        r0, r1 = max(0, rows[0] - margin_cells), min(self.shape[0], rows[-1] + margin_cells + 1)
+        c0, c1 = max(0, cols[0] - margin_cells), min(self.shape[1], cols[-1] + margin_cells + 1)
+        return slice(r0, r1), slice(c0, c1)
+
+    def crop(self, window: tuple[slice, slice]) -> OccupancyGrid:
+        """A view of the grid inside ``window`` (shares memory), with its own origin."""
+        rs, cs = window
+        origin = (self.origin[0] + cs.start * self.resolution, self.origin[1] + rs.start * self.resolution)
+        return OccupancyGrid(origin, self.resolution, self.log_odds[rs, cs], self.free_below, self.occupied_above)

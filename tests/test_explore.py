@@ -1,0 +1,205 @@
+"""Exploration (paper IV-C, Algorithm 1): mapping, frontiers, viewpoints, alignment, utilities, episodes."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from sigframe import default_registry
+from sigframe.alignment import Similarity2D, venue_to_right_handed
+from sigframe.mapping import FREE, OCCUPIED, OccupancyGrid
+from sigframe.pipeline import place_viewpoint
+from sigframe.types import Frontier, Pose2D, Viewpoint
+
+REG = default_registry()
+
+
+def build(kind, name, **params):
+    cls = REG.get(kind, name).cls
+    return cls(cls.Params(**params))
+
+
+def room_grid():
+    """A 20 x 10 m grid: a known free room 0-10 m, walls around it except an opening to unknown at x = 10."""
+    g = OccupancyGrid.empty((0, 0, 20, 10), 0.1)
+    lo = g.log_odds
+    lo[:, :100] = -2.0  # free
+    lo[:2, :100] = lo[-2:, :100] = 3.0  # walls top and bottom
+    lo[:, :2] = 3.0
+    lo[:30, 98:100] = lo[70:, 98:100] = 3.0  # wall at x = 10 with a 4 m doorway (y 3-7)
+    return g
+
+
+@pytest.mark.parametrize("name", ["grid", "rrt"])
+def test_frontier_detection_on_a_known_grid(name):
+    g = room_grid()
+    frontiers = build("frontier_detector", name).detect(g, Pose2D(5, 5, 0))
+    assert frontiers, name
+    for f in frontiers:  # every frontier is in the doorway, with unknown space beyond
+        assert 9.0 <= f.xy[0] <= 10.5 and 2.5 <= f.xy[1] <= 7.5, (name, f)
+        assert f.gain > 5.0
+
+
+def test_no_frontiers_in_a_closed_room():
+    g = room_grid()
+    g.log_odds[30:70, 98:100] = 3.0  # close the door
+    assert build("frontier_detector", "grid").detect(g, Pose2D(5, 5, 0)) == []
+
+
+def test_mapper_builds_free_and_occupied_and_drops_moving_points():
+    from sigframe.types import CameraIntrinsics, Observation
+
+    mapper = build("mapper", "occupancy", extent_m=40)
+    K = CameraIntrinsics.from_hfov(64, 48, 70)
+
+    def scan(t, person_x):
+        ang = np.linspace(-math.pi, math.pi, 720, endpoint=False)
+        wall = np.stack([5 * np.cos(ang) / np.maximum(np.abs(np.cos(ang)), np.abs(np.sin(ang))),
+                         5 * np.sin(ang) / np.maximum(np.abs(np.cos(ang)), np.abs(np.sin(ang))),
+                         np.zeros_like(ang)], axis=1)  # a 10 m square room, at LiDAR height
+        person = np.array([[person_x, 0.0, 0.0], [person_x, 0.05, 0.1]])
+        pts = np.vstack([wall, person]).astype(np.float32)
+        T = np.eye(4)
+        T[2, 3] = 0.9
+        return Observation(t, Pose2D(0, 0, 0), None, None, K, np.eye(4), pts, T)
+
+    for k in range(4):
+        mapper.integrate(scan(float(k), person_x=1.5 + 0.8 * k))  # a person walking away
+    g = mapper.grid
+    assert g.state_at((5.02, 0.3)) == OCCUPIED  # the wall
+    assert g.state_at((2.0, 2.0)) == FREE
+    assert all(g.state_at((1.5 + 0.8 * k, 0.0)) != OCCUPIED for k in range(4))  # the person left no trace
+    assert mapper.dynamic_points_removed > 0
+
+
+def test_viewpoint_placement():
+    g = room_grid()
+    pose = place_viewpoint(np.array([9.8, 5.0, 3.0]), np.array([-1.0, 0.0]), g, 3.0)
+    assert pose is not None and pose.x == pytest.approx(6.8) and pose.y == pytest.approx(5.0)
+    assert pose.yaw == pytest.approx(0.0)  # facing the sign at +x
+    assert place_viewpoint(np.array([9.8, 5.0, 3.0]), np.array([1.0, 0.0]), g, 3.0) is None  # behind it: unknown
+
+
+@pytest.mark.parametrize("name", ["magsac", "ransac"])
+def test_alignment_recovers_a_known_similarity_under_outliers(name):
+    rng = np.random.default_rng(0)
+    true = Similarity2D(0.09, math.radians(25), (12.0, -7.0))
+    map_xy = rng.uniform(0, 1500, (9, 2))
+    world = true.apply(map_xy) + rng.normal(0, 0.3, (9, 2))
+    world[2] += (40.0, -25.0)  # a wrong recognition
+    world[6] += (-30.0, 35.0)
+    T = build("aligner", name).fit(map_xy, world)
+    assert T is not None
+    assert T.scale == pytest.approx(0.09, rel=0.03)
+    assert math.degrees(T.theta) == pytest.approx(25, abs=2)
+    assert T.inliers == 7
+    good = [i for i in range(9) if i not in (2, 6)]
+    assert np.abs(T.apply(map_xy[good]) - true.apply(map_xy[good])).max() < 1.5
+
+
+def test_alignment_refuses_duplicate_landmarks_and_handles_collinear_ones():
+    magsac = build("aligner", "magsac")
+    assert magsac.fit(np.array([[10.0, 10.0], [10.0, 10.0]]), np.array([[0.0, 0.0], [1.0, 1.0]])) is None
+    assert magsac.fit(np.array([[10.0, 10.0]]), np.array([[0.0, 0.0]])) is None
+    assert magsac.fit(np.array([[0.0, 0.0], [10.0, 0.0]]), np.array([[3.0, 3.0], [3.0, 3.0]])) is None
+    # collinear landmarks fix a similarity (unlike an affine map): it is recovered, not refused
+    true = Similarity2D(2.0, 0.5, (1.0, 2.0))
+    line = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])
+    T = magsac.fit(line, true.apply(line))
+    assert T.scale == pytest.approx(2.0, rel=1e-3) and T.theta == pytest.approx(0.5, abs=1e-3)
+
+
+def test_image_maps_are_flipped_before_alignment():
+    xy = venue_to_right_handed([[10.0, 20.0]], "image")
+    assert xy.tolist() == [[10.0, -20.0]]
+    assert venue_to_right_handed([[10.0, 20.0]], "metric").tolist() == [[10.0, 20.0]]
+
+
+def test_utilities_match_the_papers_equations():
+    planner = build("planner", "signage-aware")  # Table I: eta 0.1, lambda 5, mu_gain 5, mu_radius 10, beta 9
+    p = np.array([0.0, 0.0])
+    g = np.array([10.0, 0.0])
+    near_along = Frontier((4.0, 0.0), 50.0)  # toward the subgoal, 4 m: h = 1, mu = 5
+    far_across = Frontier((0.0, 20.0), 50.0)  # perpendicular, 20 m: h = 0, mu = 1
+    assert planner.frontier_utility(p, near_along, g) == pytest.approx(5 * 5 * 1.0 - 0.1 * 4)
+    assert planner.frontier_utility(p, far_across, g) == pytest.approx(5 * 1 * 0.0 - 0.1 * 20)
+    behind = Frontier((-6.0, 0.0), 50.0)  # h = -1
+    assert planner.frontier_utility(p, behind, g) == pytest.approx(5 * 5 * -1.0 - 0.1 * 6)
+    # before two landmarks: information gain in place of h, normalised to a 3 m disc
+    assert planner.frontier_utility(p, Frontier((4.0, 0.0), 14.15), None) == pytest.approx(5 * 5 * 0.5 - 0.4, abs=1e-3)
+    v = Viewpoint(Pose2D(3.0, 4.0, 0.0), 0.8, 1)
+    assert planner.viewpoint_utility(p, v) == pytest.approx(9 * 0.8 - 0.1 * 5)
+    goal = planner.select(Pose2D(0, 0, 0), [near_along, far_across], [v], g)
+    assert goal.kind == "frontier" and goal.xy == (4.0, 0.0)  # 24.6 > 6.7
+    rrt = build("planner", "rrt-exploration")
+    assert rrt.select(Pose2D(0, 0, 0), [near_along, far_across], [v], g).kind == "frontier"
+    nearest = build("planner", "nearest-frontier").select(Pose2D(0, 0, 0), [far_across, near_along], [], None)
+    assert nearest.xy == (4.0, 0.0)
+
+
+def test_lambda_accepts_the_papers_name():
+    p = REG.get("planner", "signage-aware").cls.Params(**{"lambda": 7.0})
+    assert p.lambda_ == 7.0
+
+
+@pytest.mark.parametrize("name", ["astar", "ompl-informed-rrtstar"])
+def test_path_planners_find_a_path_and_report_none(name):
+    g = room_grid()
+    g.log_odds[:, 100:] = -2.0  # make the far side known free
+    g.log_odds[:, -2:] = 3.0
+    planner = build("path_planner", name, allow_unknown=False)
+    path = planner.plan(g, (3.0, 5.0), (15.0, 5.0), 0.3)
+    assert path is not None and math.dist(path[0], (3, 5)) < 0.5 and math.dist(path[-1], (15, 5)) < 0.5
+    ok = g.traversable(0.3)
+    for a, b in zip(path, path[1:]):  # the whole path stays on traversable cells
+        for s in np.linspace(0, 1, 50):
+            cell = g.to_cell(np.array(a) + s * (np.array(b) - np.array(a)))[0]
+            assert ok[cell[0], cell[1]]
+    g.log_odds[30:70, 98:100] = 3.0  # close the doorway: no path
+    assert planner.plan(g, (3.0, 5.0), (15.0, 5.0), 0.3) is None
+
+
+# ---------------------------------------------------------------- episodes
+
+
+def _episode_cfg(tmp_path, *overrides):
+    from sigframe.config import load_config
+    from conftest import REPO
+
+    return load_config(REPO / "examples" / "explore-scene1.yaml", list(overrides))
+
+
+def test_short_episode_end_to_end(tmp_path):
+    from sigframe.pipeline import run_episode
+
+    cfg = _episode_cfg(tmp_path, "run.max_sim_time_s=40")
+    metrics = run_episode(cfg, tmp_path / "ep", show_progress=False)
+    for key in ("signs_total", "signs_recognized", "false_recognitions", "coverage", "time_per_sign_s",
+                "sim_time_s", "wall_time_s", "path_length_m", "stop_reason"):
+        assert key in metrics
+    assert metrics["signs_total"] == 4 and metrics["stop_reason"] in ("time_limit", "all_landmarks", "explored")
+    assert metrics["path_length_m"] > 3.0  # it moved
+    assert (tmp_path / "ep" / "trajectory.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "ep" / "metrics.json").read_text())["sim_time_s"] == metrics["sim_time_s"]
+    assert (tmp_path / "ep" / "signage_map.json").exists()
+
+
+def test_episode_with_sensor_dropouts_ends_with_a_stop_reason(tmp_path):
+    from sigframe.pipeline import run_episode
+
+    cfg = _episode_cfg(tmp_path, "run.max_sim_time_s=15", "environment.params.camera.dropout_rate=0.5",
+                       "environment.params.lidar.dropout_rate=0.5")
+    metrics = run_episode(cfg, tmp_path / "drop", show_progress=False)
+    assert metrics["stop_reason"] == "time_limit" and metrics["sim_time_s"] >= 15
+
+
+def test_run_needs_every_stage(tmp_path, cli):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("route: {name: tsp}\n")
+    from conftest import run_sigframe
+
+    proc = run_sigframe("run", cfg, "--out", tmp_path / "o")
+    assert proc.returncode == 2 and "`sigframe run` needs sections: environment, mapper" in proc.stderr
