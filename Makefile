@@ -22,8 +22,8 @@ install: $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/sigframe venue parse examples/venues/scene2.png --out $(OUT)/scene2/venue.json
-	$(BIN)/sigframe sim show examples/sim-scene2.yaml --out $(OUT)/scene2/world.png
 	$(BIN)/sigframe sim render examples/sim-scene2.yaml --out $(OUT)/scene2/frames --frames 4
+	$(BIN)/sigframe run examples/explore-scene2.yaml --out $(OUT)/scene2/episode
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -19,7 +19,10 @@ def test_plugins_lists_components_by_kind(cli):
     assert by_kind == {
         "venue": ["image", "json", "osm-indoor"], "route": ["tsp"], "environment": ["sim-mall"],
         "spotter": ["ppocr"], "generator": ["folder", "font", "synth"], "recognizer": ["ocr-edit", "retrieval"],
-        "fusion": ["ovir3d", "single-view"],
+        "fusion": ["ovir3d", "single-view"], "aligner": ["magsac", "ransac"],
+        "planner": ["nearest-frontier", "rrt-exploration", "signage-aware"],
+        "path_planner": ["astar", "ompl-informed-rrtstar"], "frontier_detector": ["grid", "rrt"],
+        "mapper": ["occupancy"],
     }
     sim = next(c for c in doc["components"] if c["name"] == "sim-mall")
     params = {p["name"]: p["default"] for p in sim["params"]}

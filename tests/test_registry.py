@@ -32,10 +32,13 @@ def test_builtin_plugins_register_through_entry_points():
 
 
 def test_no_placeholder_components_are_registered():
-    # kinds not implemented yet stay empty rather than holding stubs
+    # every registered class implements its kind's whole interface
+    import inspect
+
     registry = build_registry()
-    for kind in (Kind.PLANNER, Kind.ALIGNER, Kind.PATH_PLANNER, Kind.MAPPER):
-        assert registry.names(kind) == []
+    for info in registry:
+        assert not inspect.isabstract(info.cls), f"{info.kind.value} {info.name} leaves methods abstract"
+    assert registry.names(Kind.GENERATOR) == ["folder", "font", "synth"]  # no diffusers stub
 
 
 def test_unknown_name_lists_registered_and_closest_match():
