@@ -32,7 +32,7 @@ from .errors import InputError
 from .imageio import read_image_bgr
 from .registry import Kind
 from .signage import TextEvidence
-from .types import Pose2D, TextRegion
+from .types import TextRegion
 
 log = logging.getLogger(__name__)
 
@@ -121,7 +121,7 @@ def render_protocol_dataset(out: Path, shops: int = 18, views_per_shop: int = 5,
                     break
                 dist = rng.uniform(2.0, 12.0)
                 angle = rng.uniform(0.0, 70.0) * rng.choice([-1, 1])
-                pose = _facing(sign, dist, angle, rng)
+                pose = sign.viewing_pose(dist, angle, yaw_offset=rng.normal(0, math.radians(8)))  # not always centred
                 try:
                     obs = env.set_pose(pose)
                 except InputError:
@@ -141,14 +141,6 @@ def render_protocol_dataset(out: Path, shops: int = 18, views_per_shop: int = 5,
         w.writerows(rows)
     (out / "names.txt").write_text("\n".join(s.name for s in truth.shops) + "\n", encoding="utf-8")
     return out
-
-
-def _facing(sign, dist: float, angle_deg: float, rng) -> Pose2D:
-    x, y, _ = sign.centre
-    a = math.atan2(sign.normal[1], sign.normal[0]) + math.radians(angle_deg)
-    px, py = x + dist * math.cos(a), y + dist * math.sin(a)
-    look = math.atan2(y - py, x - px) + rng.normal(0, math.radians(8))  # not always centred
-    return Pose2D(px, py, look)
 
 
 def _project_box(sign, obs, min_inside: float = 0.6):

@@ -207,11 +207,8 @@ def _environment(config: Path, overrides: tuple[str, ...]):
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE")
 def sim_render_cmd(config: Path, out: Path, frames: int, overrides: tuple[str, ...]) -> None:
     """Save example RGB, depth and LiDAR frames of CONFIG's environment to OUT."""
-    import math
-
     from PIL import Image
 
-    from .types import Pose2D
     from .viz import depth_image, draw_lidar
 
     cfg, env = _environment(config, overrides)
@@ -220,12 +217,9 @@ def sim_render_cmd(config: Path, out: Path, frames: int, overrides: tuple[str, .
         observations = [("start", env.reset(cfg.run.seed))]
         # further frames from 4-6 m in front of shop signs (a tool's use of ground truth)
         for sign in env.truth().landmark_signs[: max(0, frames - 1)]:
-            x, y, _ = sign.centre
-            nx, ny = sign.normal
             for dist in (5.0, 4.0, 6.0, 3.0):
-                pose = Pose2D(x + nx * dist, y + ny * dist, math.atan2(-ny, -nx))
                 try:
-                    observations.append((sign.id.replace("/", "_"), env.set_pose(pose)))
+                    observations.append((sign.id.replace("/", "_"), env.set_pose(sign.viewing_pose(dist))))
                     break
                 except SigframeError:
                     continue

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .types import quad_box
+
 log = logging.getLogger(__name__)
 
 
@@ -26,9 +28,7 @@ class OcrText:
 
     @property
     def box(self) -> tuple[float, float, float, float]:
-        x0, y0 = self.quad.min(axis=0)
-        x1, y1 = self.quad.max(axis=0)
-        return float(x0), float(y0), float(x1), float(y1)
+        return quad_box(self.quad)
 
     @property
     def centre(self) -> tuple[float, float]:

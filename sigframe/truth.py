@@ -6,7 +6,10 @@ through :meth:`sigframe.components.Environment.truth` for metrics and tests.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+from .types import Pose2D
 
 Point = tuple[float, float]
 
@@ -24,6 +27,13 @@ class SignTruth:
     width: float
     height: float
     style: str  # the sign-style generator's description (font, material, layout)
+
+    def viewing_pose(self, distance: float, angle_deg: float = 0.0, yaw_offset: float = 0.0) -> Pose2D:
+        """A pose ``distance`` m away, ``angle_deg`` off the sign's normal, looking at it (tools, tests)."""
+        x, y, _ = self.centre
+        a = math.atan2(self.normal[1], self.normal[0]) + math.radians(angle_deg)
+        px, py = x + distance * math.cos(a), y + distance * math.sin(a)
+        return Pose2D(px, py, math.atan2(y - py, x - px) + yaw_offset)
 
 
 @dataclass(frozen=True)

@@ -119,9 +119,7 @@ class TextRegion:
 
     @property
     def box(self) -> tuple[float, float, float, float]:
-        x0, y0 = self.quad.min(axis=0)
-        x1, y1 = self.quad.max(axis=0)
-        return float(x0), float(y0), float(x1), float(y1)
+        return quad_box(self.quad)
 
     @property
     def area(self) -> float:
@@ -155,3 +153,10 @@ class Goal:
     kind: str  # "frontier" | "viewpoint"
     utility: float
     ref: int | None = None  # viewpoint's instance id
+
+
+def quad_box(quad: np.ndarray) -> tuple[float, float, float, float]:
+    """Axis-aligned (x0, y0, x1, y1) of an image quadrilateral."""
+    x0, y0 = quad.min(axis=0)
+    x1, y1 = quad.max(axis=0)
+    return float(x0), float(y0), float(x1), float(y1)

@@ -37,13 +37,6 @@ def scene2():
     env.close()
 
 
-def facing(sign, dist, angle_deg=0.0):
-    x, y, _ = sign.centre
-    a = math.atan2(sign.normal[1], sign.normal[0]) + math.radians(angle_deg)
-    px, py = x + dist * math.cos(a), y + dist * math.sin(a)
-    return Pose2D(px, py, math.atan2(y - py, x - px))
-
-
 def sign_region(spotter, obs, sign):
     """The detected region nearest to where the sign projects."""
     regions = spotter.spot(obs.rgb)
@@ -79,7 +72,7 @@ def test_retrieval_ranks_the_right_name_first_on_rendered_signs(spotter, scene2)
     for sign in scene2.truth().landmark_signs:
         if not sign.id.startswith("sign_"):
             continue
-        obs = scene2.set_pose(facing(sign, 5.0))
+        obs = scene2.set_pose(sign.viewing_pose(5.0))
         region = sign_region(spotter, obs, sign)
         if region is None:
             continue
@@ -138,7 +131,7 @@ def test_diffusion_rr_with_the_papers_anytext_priors_on_simulated_scene2(spotter
     for sign in scene2.truth().landmark_signs:
         if not sign.id.startswith("sign_") or sign.text not in rec.pool.names:
             continue
-        region = sign_region(spotter, scene2.set_pose(facing(sign, 5.0)), sign)
+        region = sign_region(spotter, scene2.set_pose(sign.viewing_pose(5.0)), sign)
         if region is None:
             continue
         total += 1

@@ -31,14 +31,6 @@ def scene1():
     env.close()
 
 
-def facing(sign, dist, angle_deg=0.0):
-    """A pose ``dist`` m from ``sign``, ``angle_deg`` off its normal, looking at it."""
-    x, y, _ = sign.centre
-    a = math.atan2(sign.normal[1], sign.normal[0]) + math.radians(angle_deg)
-    px, py = x + dist * math.cos(a), y + dist * math.sin(a)
-    return Pose2D(px, py, math.atan2(y - py, x - px))
-
-
 def test_paper_scene_worlds_have_the_map_names():
     env = make(source="scene2")
     try:
@@ -94,11 +86,11 @@ def test_observation_shapes_and_sensor_models(scene1):
 
 def test_ground_truth_visibility_matches_the_camera(scene1):
     sign = scene1.truth().landmark_signs[0]
-    scene1.set_pose(facing(sign, 4.0))
+    scene1.set_pose(sign.viewing_pose(4.0))
     visible = scene1.visible_signs(min_pixels=50)
     assert sign.id in visible and visible[sign.id] > 2000
     # the sign's centre projects where the segmentation shows it, at the right depth
-    obs = scene1.set_pose(facing(sign, 4.0))
+    obs = scene1.set_pose(sign.viewing_pose(4.0))
     cam_T_world = np.linalg.inv(obs.world_T_camera)
     p = cam_T_world @ np.array([*sign.centre, 1.0])
     assert p[2] == pytest.approx(4.0, abs=0.6)  # in front, about 4 m along the (pitched) optical axis
@@ -107,7 +99,7 @@ def test_ground_truth_visibility_matches_the_camera(scene1):
     assert 0 <= u < 640 and 0 <= v < 480
     assert obs.depth[int(v), int(u)] == pytest.approx(p[2], abs=0.3)
     # looking away: not visible
-    away = facing(sign, 4.0)
+    away = sign.viewing_pose(4.0)
     scene1.set_pose(Pose2D(away.x, away.y, away.yaw + math.pi))
     assert sign.id not in scene1.visible_signs(min_pixels=1)
 
@@ -128,7 +120,7 @@ def _read_rate(env, dist, angle):
     for sign in env.truth().landmark_signs:
         d = dist * max(4.0, 1.2 * sign.width / fill)  # near: the whole sign in view
         try:
-            obs = env.set_pose(facing(sign, d, angle))
+            obs = env.set_pose(sign.viewing_pose(d, angle))
         except InputError:
             continue
         texts = read_text(obs.rgb[..., ::-1])

@@ -19,14 +19,17 @@ from sigframe.registry import Params
 log = logging.getLogger(__name__)
 
 
-def _degenerate(map_xy: np.ndarray, world_xy: np.ndarray, min_spread: float) -> str | None:
+def _refused(map_xy: np.ndarray, world_xy: np.ndarray, min_spread: float) -> bool:
+    """True (and logged) for fewer than 2 landmarks or coincident ones: no similarity is defined."""
+    why = None
     if len(map_xy) < 2:
-        return "fewer than 2 landmarks"
-    spread_m = np.linalg.norm(map_xy - map_xy.mean(0), axis=1).max()
-    spread_w = np.linalg.norm(world_xy - world_xy.mean(0), axis=1).max()
-    if spread_m < 1e-6 or spread_w < min_spread:
-        return "landmarks coincide (duplicate positions)"
-    return None
+        why = "fewer than 2 landmarks"
+    elif (np.linalg.norm(map_xy - map_xy.mean(0), axis=1).max() < 1e-6
+          or np.linalg.norm(world_xy - world_xy.mean(0), axis=1).max() < min_spread):
+        why = "landmarks coincide (duplicate positions)"
+    if why:
+        log.info("alignment refused: %s", why)
+    return why is not None
 
 
 def _refine(T: Similarity2D, map_xy, world_xy, weights, loss: str = "soft_l1", f_scale: float = 2.0) -> Similarity2D:
@@ -83,9 +86,7 @@ class MagsacAligner(Aligner):
 
     def fit(self, map_xy: np.ndarray, world_xy: np.ndarray) -> Similarity2D | None:
         map_xy, world_xy = np.asarray(map_xy, float), np.asarray(world_xy, float)
-        why = _degenerate(map_xy, world_xy, self.params.min_spread_m)
-        if why:
-            log.info("alignment refused: %s", why)
+        if _refused(map_xy, world_xy, self.params.min_spread_m):
             return None
         n = len(map_xy)
         pairs = list(itertools.combinations(range(n), 2))
@@ -124,9 +125,7 @@ class RansacAligner(Aligner):
         import cv2
 
         map_xy, world_xy = np.asarray(map_xy, float), np.asarray(world_xy, float)
-        why = _degenerate(map_xy, world_xy, self.params.min_spread_m)
-        if why:
-            log.info("alignment refused: %s", why)
+        if _refused(map_xy, world_xy, self.params.min_spread_m):
             return None
         if len(map_xy) == 2:
             T = Similarity2D.from_two(map_xy, world_xy)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import ClassVar, Sequence
+from typing import ClassVar
 
 import numpy as np
 from pydantic import Field
@@ -11,7 +11,7 @@ from pydantic import Field
 from sigframe import hookimpl
 from sigframe.components import Planner
 from sigframe.registry import Params
-from sigframe.types import Frontier, Goal, Pose2D, Viewpoint
+from sigframe.types import Frontier, Goal, Viewpoint
 
 
 def directional_heuristic(p: np.ndarray, f: np.ndarray, g: np.ndarray) -> float:
