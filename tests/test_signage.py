@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -120,7 +121,8 @@ def test_prior_folder_missing_a_name(tmp_path):
         build("generator", "folder", path=str(tmp_path / "nope")).generate("Alpha")
 
 
-@pytest.mark.skipif(not SHARED.exists(), reason="the paper's AnyText priors live in the shared data folder")
+@pytest.mark.skipif(not SHARED.exists() and not os.environ.get("CI"),
+                    reason="the paper's AnyText priors live in the shared data folder beside the repo")
 def test_diffusion_rr_with_the_papers_anytext_priors_on_simulated_scene2(spotter, scene2):
     names = sorted(s.name for s in scene2.truth().shops)
     rec = build("recognizer", "retrieval", use_cache=False)

@@ -39,12 +39,18 @@ def _prepare(grid: OccupancyGrid, start, goal, robot_radius, allow_unknown, snap
     return sub, ok, s, g
 
 
-def _simplify(points: np.ndarray, ok: np.ndarray, sub: OccupancyGrid) -> list[tuple[float, float]]:
-    """Drop waypoints while the straight line between the kept ones stays traversable."""
+def _simplify(points: np.ndarray, ok: np.ndarray, sub: OccupancyGrid, stride: int = 5, window: int = 40) -> list[tuple[float, float]]:
+    """Drop waypoints while the straight line between the kept ones stays traversable.
+
+    The cell path is thinned to every ``stride``-th cell first, and each
+    shortcut looks at most ``window`` thinned points ahead: linear, not
+    quadratic, in the path length.
+    """
+    points = np.vstack([points[::stride], points[-1:]])
     out = [points[0]]
     i = 0
     while i < len(points) - 1:
-        j = len(points) - 1
+        j = min(len(points) - 1, i + window)
         while j > i + 1 and not _line_ok(points[i], points[j], ok, sub):
             j -= 1
         out.append(points[j])
