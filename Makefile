@@ -15,7 +15,8 @@ $(STAMP): pyproject.toml
 	@ldconfig -p | grep -q libOSMesa.so || { $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq libosmesa6; }
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet torch==2.13.0  # the CPU build; an unpinned torch pulls CUDA
+	$(BIN)/python -m pip install --quiet -e ".[test,ml]"
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -52,10 +52,11 @@ class TextEvidence:
     feature: np.ndarray
     char_probs: np.ndarray | None
     texts: tuple[tuple[str, float], ...]
+    crop: np.ndarray | None = None  # the best view's image, for image-level recognizers
 
     @classmethod
     def of(cls, region: TextRegion) -> TextEvidence:
-        return cls(region.feature, region.char_probs, ((region.text, region.score),))
+        return cls(region.feature, region.char_probs, ((region.text, region.score),), region.crop)
 
 
 @dataclass
@@ -166,12 +167,13 @@ class TextInstance:
     first_seen: float = 0.0
     last_seen: float = 0.0
     best_region_px: float = 0.0  # largest image area this text was seen with
+    crop: np.ndarray | None = None  # the image of that largest view
 
     def evidence(self) -> TextEvidence:
         f = self.feature / (np.linalg.norm(self.feature) or 1.0)
         p = None if self.char_probs is None else self.char_probs / (np.linalg.norm(self.char_probs) or 1.0)
         best = sorted(self.texts, key=lambda t: -t[1])[:5]
-        return TextEvidence(f, p, tuple(best))
+        return TextEvidence(f, p, tuple(best), self.crop)
 
     def absorb(self, other: TextInstance) -> None:
         """Eq. 2 generalised to merging two instances: weighted by their observation counts."""
@@ -187,7 +189,8 @@ class TextInstance:
         self.texts = sorted(self.texts, key=lambda t: -t[1])[:20]
         self.first_seen = min(self.first_seen, other.first_seen)
         self.last_seen = max(self.last_seen, other.last_seen)
-        self.best_region_px = max(self.best_region_px, other.best_region_px)
+        if other.best_region_px > self.best_region_px:
+            self.best_region_px, self.crop = other.best_region_px, other.crop
 
 
 # ---------------------------------------------------------------- signage map

@@ -116,6 +116,7 @@ class TextRegion:
     det_score: float
     feature: np.ndarray
     char_probs: np.ndarray | None = None
+    crop: np.ndarray | None = None  # the rectified RGB crop (for image-level recognizers such as CLIP)
 
     @property
     def box(self) -> tuple[float, float, float, float]:

@@ -47,7 +47,7 @@ def _instance(k: int, region: TextRegion, centre: np.ndarray, obs: Observation) 
     n = -d / (np.linalg.norm(d) or 1.0)  # from the sign back towards where it was read
     return TextInstance(k, centre, region.feature.astype(np.float32).copy(),
                         None if region.char_probs is None else region.char_probs.astype(np.float32).copy(),
-                        1, [(region.text, region.score)], n, obs.t, obs.t, region.area)
+                        1, [(region.text, region.score)], n, obs.t, obs.t, region.area, region.crop)
 
 
 class Ovir3dFusion(Fusion):

@@ -196,7 +196,72 @@ def _perspective_coeffs(w, h, d, rng):
     return (m.ravel() / m[2, 2])[:8].tolist()
 
 
+
+
+class DiffusersGenerator(Generator):
+    """DiffusionRR priors from a text-to-image diffusion pipeline (paper IV-B: AnyText), local weights.
+
+    Prompted as in the paper, "a sign of a store with [TEXT] written on it"
+    (the Chinese prompt for CJK names). Any diffusers pipeline folder works
+    (``custom_pipeline`` for community ones such as AnyText's); on a CPU it is
+    slow, and weights cannot be downloaded here, so the tests run a tiny
+    randomly initialised Stable Diffusion pipeline built from configs: the code
+    path, not a result. Cache the priors (the recognizer does) and reuse them.
+    """
+
+    name: ClassVar[str] = "diffusers"
+
+    class Params(Params):
+        model_path: Path | None = Field(None, description="local diffusers pipeline folder")
+        custom_pipeline: str | None = Field(None, description="diffusers custom/community pipeline name or path")
+        prompt: str = Field("a sign of a store with {} written on it")
+        prompt_cjk: str = Field("一个店铺标识，写着“{}”", description="the paper's Chinese prompt")
+        images_per_name: int = Field(4, ge=1, le=32)
+        steps: int = Field(20, ge=1)
+        guidance_scale: float = Field(7.5, ge=0)
+        size_px: int = Field(512, ge=16, description="image height and width (a multiple of 8)")
+        seed: int = 0
+        device: str = Field("cpu", description="cpu, cuda, cuda:0, ...")
+
+    @property
+    def cache_key(self) -> str:
+        p = self.params
+        return f"diffusers/{p.model_path}/{p.custom_pipeline}/{p.prompt}/{p.prompt_cjk}/{p.images_per_name}/{p.steps}/{p.guidance_scale}/{p.size_px}/{p.seed}"
+
+    @functools.cached_property
+    def pipeline(self):
+        p = self.params
+        if p.model_path is None or not Path(p.model_path).is_dir():
+            raise InputError(f"generator.params.model_path: diffusers needs a local pipeline folder, got {p.model_path}")
+        try:
+            import torch
+            from diffusers import DiffusionPipeline
+        except ImportError as err:
+            raise InputError(f"the diffusers generator needs torch and diffusers: pip install 'sigframe[ml]' ({err})") from None
+        dtype = torch.float16 if p.device.startswith("cuda") else torch.float32
+        kwargs = {"dtype": dtype}
+        if p.custom_pipeline:
+            kwargs["custom_pipeline"] = p.custom_pipeline
+        try:
+            pipe = DiffusionPipeline.from_pretrained(str(p.model_path), **kwargs)
+        except (OSError, ValueError) as err:
+            raise InputError(f"{p.model_path}: not a diffusers pipeline folder: {err}") from None
+        pipe.set_progress_bar_config(disable=True)
+        return pipe.to(p.device)
+
+    def generate(self, name: str) -> list[np.ndarray]:
+        import torch
+
+        p = self.params
+        prompt = (p.prompt_cjk if _needs_cjk(name) else p.prompt).format(name)
+        seed = p.seed + int(hashlib.sha1(name.encode()).hexdigest()[:6], 16)
+        out = self.pipeline(prompt, num_images_per_prompt=p.images_per_name, num_inference_steps=p.steps,
+                            guidance_scale=p.guidance_scale, height=p.size_px, width=p.size_px,
+                            generator=torch.Generator(device=p.device).manual_seed(seed), output_type="np")
+        return [np.clip(np.asarray(img) * 255, 0, 255).astype(np.uint8) for img in out.images]
+
+
 @hookimpl
 def sigframe_register_components(registry) -> None:
-    for cls in (FontGenerator, FolderGenerator, SynthGenerator):
+    for cls in (FontGenerator, FolderGenerator, SynthGenerator, DiffusersGenerator):
         registry.add(cls)

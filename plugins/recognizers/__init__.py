@@ -1,4 +1,4 @@
-"""Recognizers (paper IV-B, Eq. 1; Table II): retrieval (DiffusionRR, FontRR, ...) and OCR + edit distance."""
+"""Recognizers (paper IV-B, Eq. 1; Table II): retrieval (DiffusionRR, FontRR, ...), OCR + edit distance, CLIP."""
 
 from __future__ import annotations
 
@@ -107,5 +107,7 @@ class OcrEditRecognizer(Recognizer):
 
 @hookimpl
 def sigframe_register_components(registry) -> None:
-    for cls in (RetrievalRecognizer, OcrEditRecognizer):
+    from .clip import ChineseClipRecognizer, ClipRecognizer
+
+    for cls in (RetrievalRecognizer, OcrEditRecognizer, ClipRecognizer, ChineseClipRecognizer):
         registry.add(cls)

@@ -109,8 +109,8 @@ class PPOCRSpotter(Spotter):
         keep = [keep[i] for i in order]
         texts, scores, feats, probs = self.recognize(crops)
         return [
-            TextRegion(quads[k], t, s, float(det_scores[k]), f, p)
-            for k, t, s, f, p in zip(keep, texts, scores, feats, probs)
+            TextRegion(quads[k], t, s, float(det_scores[k]), f, p, crop)
+            for k, t, s, f, p, crop in zip(keep, texts, scores, feats, probs, crops)
         ]
 
     def recognize(self, crops: list[np.ndarray]):
