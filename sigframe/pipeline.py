@@ -315,7 +315,9 @@ def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True) -> d
 
             metrics = episode.run(progress)
         (out / "metrics.json").write_text(json.dumps(metrics, ensure_ascii=False, indent=2), encoding="utf-8")
+        episode.signage.ground_regions(episode.mapper.grid)
         episode.signage.write_json(out / "signage_map.json")
+        episode.signage.draw(episode.mapper.grid, out / "signage_map.png")
         (out / "trajectory.json").write_text(json.dumps({
             "trajectory": episode.log.trajectory,
             "recognitions": [r.__dict__ for r in episode.log.recognitions],

@@ -225,6 +225,71 @@ class SignageMap:
                                           instance.n, instance.id, first, prev.region if prev else None)
         return prev is None
 
+    def ground_regions(self, grid, max_distance_m: float = 5.0) -> None:
+        """Give each landmark its region: the nearest cluster of occupied map cells (its shopfront)."""
+        import cv2
+
+        from .mapping import OCCUPIED
+
+        window = grid.known_window()
+        sub = grid.crop(window)
+        occ = (sub.state() == OCCUPIED).astype(np.uint8)
+        n, labels = cv2.connectedComponents(cv2.dilate(occ, np.ones((3, 3), np.uint8)), connectivity=8)
+        if n <= 1:
+            return
+        reach = int(max_distance_m / sub.resolution)
+        for entry in self.entries.values():
+            r, c = sub.to_cell(np.array(entry.centroid[:2]))[0]
+            r0, r1 = max(0, r - reach), min(labels.shape[0], r + reach + 1)
+            c0, c1 = max(0, c - reach), min(labels.shape[1], c + reach + 1)
+            ys, xs = np.nonzero(labels[r0:r1, c0:c1])
+            if not len(ys):
+                continue
+            k = int(np.argmin((ys + r0 - r) ** 2 + (xs + c0 - c) ** 2))
+            label = labels[ys[k] + r0, xs[k] + c0]
+            # the part of that cluster near the sign: a shopfront, not the whole mall's outline
+            near = (labels[r0:r1, c0:c1] == label).astype(np.uint8)
+            contours, _ = cv2.findContours(near, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+            hull = cv2.convexHull(np.vstack(contours)).reshape(-1, 2)
+            cells = np.stack([hull[:, 1] + r0, hull[:, 0] + c0], axis=1)
+            entry.region = tuple((float(x), float(y)) for x, y in sub.to_world(cells))
+
+    def draw(self, grid, out: str | Path) -> Path:
+        """The signage map: occupancy grid, each landmark's region, centroid and name."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from matplotlib.patches import Polygon as PolygonPatch
+
+        from .fonts import matplotlib_cjk_family
+        from .mapping import FREE, OCCUPIED
+
+        family = matplotlib_cjk_family()
+        sub = grid.crop(grid.known_window())
+        state = sub.state()
+        img = np.full(state.shape + (3,), 0.75)
+        img[state == FREE] = 1.0
+        img[state == OCCUPIED] = 0.15
+        x0, y0 = sub.origin
+        extent = (x0, x0 + state.shape[1] * sub.resolution, y0, y0 + state.shape[0] * sub.resolution)
+        fig, ax = plt.subplots(figsize=(11, 11 * state.shape[0] / max(state.shape[1], 1) + 0.5), dpi=110)
+        ax.imshow(img, origin="lower", extent=extent)
+        for e in self.entries.values():
+            if e.region:
+                ax.add_patch(PolygonPatch(e.region, closed=True, fc="#ff7f0e55", ec="#ff7f0e", lw=1.5))
+            ax.plot(e.centroid[0], e.centroid[1], "*", color="#2ca02c", ms=12)
+            ax.annotate(f"{e.name} ({e.score:.2f}, {e.observations} obs)", e.centroid[:2], xytext=(6, 6),
+                        textcoords="offset points", fontsize=9, **({"fontfamily": family} if family else {}))
+        ax.set_title(f"signage map: {len(self.entries)} recognised landmarks (simulated run)", fontsize=10)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        fig.tight_layout()
+        out = Path(out)
+        fig.savefig(out)
+        plt.close(fig)
+        return out
+
     def to_json(self) -> dict:
         return {"landmarks": [e.__dict__ for e in self.entries.values()]}
 

@@ -18,7 +18,8 @@ def test_plugins_lists_components_by_kind(cli):
         by_kind.setdefault(c["kind"], []).append(c["name"])
     assert by_kind == {
         "venue": ["image", "json", "osm-indoor"], "route": ["tsp"], "environment": ["sim-mall"],
-        "spotter": ["ppocr"], "generator": ["folder", "font", "synth"], "recognizer": ["ocr-edit", "retrieval"],
+        "spotter": ["ppocr"], "generator": ["diffusers", "folder", "font", "synth"],
+        "recognizer": ["chinese-clip", "clip", "ocr-edit", "retrieval"],
         "fusion": ["ovir3d", "single-view"], "aligner": ["magsac", "ransac"],
         "planner": ["nearest-frontier", "rrt-exploration", "signage-aware"],
         "path_planner": ["astar", "ompl-informed-rrtstar"], "frontier_detector": ["grid", "rrt"],
@@ -50,7 +51,7 @@ def test_validate_ok_and_print(cli, tmp_path):
 
 
 def test_examples_validate(cli):
-    for cfg in sorted((REPO / "examples").glob("*.yaml")):
+    for cfg in sorted((REPO / "examples").rglob("*.yaml")):
         res = cli("validate", cfg)
         assert res.exit_code == 0, (cfg, res.output)
 

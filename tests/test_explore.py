@@ -184,7 +184,9 @@ def test_short_episode_end_to_end(tmp_path):
     assert metrics["path_length_m"] > 3.0  # it moved
     assert (tmp_path / "ep" / "trajectory.png").stat().st_size > 10_000
     assert json.loads((tmp_path / "ep" / "metrics.json").read_text())["sim_time_s"] == metrics["sim_time_s"]
-    assert (tmp_path / "ep" / "signage_map.json").exists()
+    signage = json.loads((tmp_path / "ep" / "signage_map.json").read_text(encoding="utf-8"))
+    assert len(signage["landmarks"]) == metrics["signs_recognized"] + metrics["false_recognitions"]
+    assert (tmp_path / "ep" / "signage_map.png").exists()
 
 
 def test_episode_with_sensor_dropouts_ends_with_a_stop_reason(tmp_path):

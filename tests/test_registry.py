@@ -38,7 +38,7 @@ def test_no_placeholder_components_are_registered():
     registry = build_registry()
     for info in registry:
         assert not inspect.isabstract(info.cls), f"{info.kind.value} {info.name} leaves methods abstract"
-    assert registry.names(Kind.GENERATOR) == ["folder", "font", "synth"]  # no diffusers stub
+    assert registry.names(Kind.GENERATOR) == ["diffusers", "folder", "font", "synth"]
 
 
 def test_unknown_name_lists_registered_and_closest_match():

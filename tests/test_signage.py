@@ -224,3 +224,14 @@ def test_bench_recall_bad_dataset(tmp_path, cli):
 
     proc = run_sigframe("bench", "recall", "--dataset", tmp_path, "--out", tmp_path / "o")
     assert proc.returncode == 2 and "labels.csv:2: missing.png does not exist" in proc.stderr
+
+
+def test_bench_recall_corrupt_image(tmp_path):
+    (tmp_path / "bad.png").write_bytes(b"not an image")
+    (tmp_path / "labels.csv").write_text("file,text\nbad.png,A\n")
+    from conftest import run_sigframe
+
+    proc = run_sigframe("bench", "recall", "--dataset", tmp_path, "--config",
+                        Path(__file__).resolve().parents[1] / "examples" / "recall" / "ocr-edit.yaml", "--out", tmp_path / "o")
+    assert proc.returncode == 2 and "bad.png: cannot decode dataset image" in proc.stderr
+    assert "Traceback" not in proc.stderr

@@ -118,4 +118,4 @@ def test_without_the_package_the_name_is_unknown(tmp_path):
     cfg.write_text("recognizer: {name: tiny-echo}\n")
     proc = run_sigframe("validate", cfg)
     assert proc.returncode == 2
-    assert "unknown recognizer 'tiny-echo'; registered recognizers: ocr-edit, retrieval" in proc.stderr
+    assert "unknown recognizer 'tiny-echo'; registered recognizers: chinese-clip, clip, ocr-edit, retrieval" in proc.stderr

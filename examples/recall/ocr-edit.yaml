@@ -1,0 +1,3 @@
+# The OCR baseline (Table II): the spotter's string against each name, normalised Levenshtein.
+spotter: {name: ppocr}
+recognizer: {name: ocr-edit}

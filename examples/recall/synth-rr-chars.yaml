@@ -1,0 +1,4 @@
+# Beyond the paper: visual features and the soft bag of characters, averaged.
+spotter: {name: ppocr}
+generator: {name: synth}
+recognizer: {name: retrieval, params: {evidence: visual+chars}}
