@@ -52,6 +52,8 @@ class RunSection(BaseModel):
     viewpoint_min_score: float = Field(0.5, description="text instances scoring this much get a viewpoint")
     confirm_score: float = Field(0.85, description="recognised with this score: no viewpoint needed")
     stuck_limit: int = Field(15, ge=1, description="consecutive planning failures before stopping as stuck")
+    unrestricted_accept: float | None = Field(
+        0.85, description="accept a match outside the h-hop candidates at this score (null: Eq. 1 strictly)")
     switch_margin: float = Field(1.0, ge=0, description="a new goal must beat the current one by this utility")
     safety_margin_m: float = Field(0.25, ge=0, description="paths keep this much more than the robot radius from walls")
 

@@ -154,6 +154,13 @@ class Episode:
                 for inst in self.fusion.integrate(regions, obs):
                     cands = candidate_names(route.graph, last_id, h)
                     ranked = self.recognizer.rank(inst.evidence(), cands)
+                    if cands is not None and run.unrestricted_accept is not None and (
+                            not ranked or ranked[0].score < self.recognizer.params.gamma_recall):
+                        # Eq. 1 restricts to h-hop neighbours; a very strong match outside them
+                        # is still taken, so one missed sign cannot cut the route (beyond the paper)
+                        wide = self.recognizer.rank(inst.evidence(), None)
+                        if wide and wide[0].score >= run.unrestricted_accept:
+                            ranked = wide
                     if not ranked:
                         continue
                     top = ranked[0]
