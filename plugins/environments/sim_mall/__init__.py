@@ -343,14 +343,13 @@ class SimMall(Environment):
                     "use 'generated' for other worlds"
                 )
             return self._paper_venue
-        from .venue_gen import MapDistortion, generate_venue_map
-
-        d = MapDistortion(rotation_deg=vm.rotation_deg, warp=vm.warp, jitter_px=vm.jitter_px,
-                          drop_rate=vm.drop_rate, extra_labels=vm.extra_labels)
-        return generate_venue_map(self.truth(), np.random.default_rng(self.params.world.seed + 1), d)
+        return self._generate_venue_map(None)
 
     def write_venue_map(self, png: Path) -> VenueMap:
         """Draw the generated venue map to ``png`` (the same map :meth:`venue_map` returns)."""
+        return self._generate_venue_map(png)
+
+    def _generate_venue_map(self, png: Path | None) -> VenueMap:
         from .venue_gen import MapDistortion, generate_venue_map
 
         vm = self.params.venue_map
