@@ -190,8 +190,12 @@ class Aligner(Component, abc.ABC):
     kind: ClassVar[Kind] = Kind.ALIGNER
 
     @abc.abstractmethod
-    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray) -> Similarity2D | None:
-        """world ~ s R map + t from >= 2 correspondences; None if degenerate."""
+    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy: np.ndarray | None = None,
+            observed_xy: np.ndarray | None = None) -> Similarity2D | None:
+        """world ~ s R map + t from >= 2 recognised correspondences; None if degenerate.
+
+        ``all_map_xy`` (every venue landmark) and ``observed_xy`` (every text
+        instance seen, recognised or not) allow an ICP refinement."""
 
 
 class Planner(Component, abc.ABC):

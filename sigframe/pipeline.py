@@ -182,7 +182,9 @@ class Episode:
             # --- alignment and the next landmark's direction (Eq. 3)
             if len(found) >= 2:
                 ids = list(found)
-                T = self.aligner.fit(np.array([venue_xy[i] for i in ids]), np.array([found[i] for i in ids]))
+                observed = np.array([inst.centroid[:2] for inst in self.fusion.instances]).reshape(-1, 2)
+                T = self.aligner.fit(np.array([venue_xy[i] for i in ids]), np.array([found[i] for i in ids]),
+                                     np.array(list(venue_xy.values())), observed)
                 if T is not None:
                     self.log.alignment = T
                     nxt = route.next_after(last_id, set(found)) if last_id else None

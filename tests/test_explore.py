@@ -205,3 +205,37 @@ def test_run_needs_every_stage(tmp_path, cli):
 
     proc = run_sigframe("run", cfg, "--out", tmp_path / "o")
     assert proc.returncode == 2 and "`sigframe run` needs sections: environment, mapper" in proc.stderr
+
+
+def test_episode_with_a_landmark_that_is_not_in_the_world_ends(tmp_path):
+    """The venue map lists a shop that is not there (an unreachable landmark): no hang, a stop reason."""
+    from sigframe.config import load_config
+    from sigframe.pipeline import run_episode
+    from conftest import REPO
+
+    cfg = load_config(REPO / "examples" / "explore-scene1.yaml", [
+        "environment.params.world={source: procedural, shops: 4, seed: 2, pedestrians: 0}",
+        "environment.params.venue_map={source: generated, extra_labels: 1}",
+        "run.max_sim_time_s=30",
+    ])
+    metrics = run_episode(cfg, tmp_path / "extra", show_progress=False)
+    assert metrics["signs_total"] == 4  # the extra label is no shop of this world
+    assert metrics["stop_reason"] in ("time_limit", "explored", "all_landmarks", "stuck")
+
+
+def test_icp_refinement_uses_unrecognised_signs():
+    from sigframe_plugins.aligners import icp_refine
+
+    rng = np.random.default_rng(1)
+    true = Similarity2D(0.1, math.radians(10), (5.0, 3.0))
+    venue = rng.uniform(0, 1000, (10, 2))
+    # two recognised landmarks with 1.5 m of error each: a poor two-point fit
+    map_xy = venue[:2]
+    world = true.apply(map_xy) + np.array([[1.5, 0.0], [-1.5, 0.0]])
+    T0 = Similarity2D.from_two(map_xy, world)
+    observed = true.apply(venue) + rng.normal(0, 0.2, (10, 2))  # every sign seen, unrecognised
+    T = icp_refine(T0, map_xy, world, venue, observed)
+    err0 = np.linalg.norm(T0.apply(venue[2:]) - true.apply(venue[2:]), axis=1).mean()
+    err = np.linalg.norm(T.apply(venue[2:]) - true.apply(venue[2:]), axis=1).mean()
+    assert err < 0.5 * err0, (err, err0)
+    assert build("aligner", "magsac", icp=True).fit(map_xy, world, venue, observed).scale == pytest.approx(0.1, rel=0.02)

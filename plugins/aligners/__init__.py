@@ -1,4 +1,4 @@
-"""Venue-map-to-world alignment (paper IV-C): similarity transform with scale from >= 2 landmarks."""
+"""Venue-map-to-world alignment (paper IV-C): similarity with scale from >= 2 landmarks, then ICP."""
 
 from __future__ import annotations
 
@@ -47,6 +47,45 @@ def _refine(T: Similarity2D, map_xy, world_xy, weights, loss: str = "soft_l1", f
     return Similarity2D(float(s), float(th), (float(tx), float(ty)))
 
 
+def icp_refine(T: Similarity2D, map_xy, world_xy, all_map_xy, observed_xy, max_pair_m: float = 6.0,
+               iterations: int = 10) -> Similarity2D:
+    """ICP between every venue landmark (mapped by T) and every observed text instance (paper IV-C).
+
+    Nearest-neighbour pairs closer than ``max_pair_m`` join the recognised
+    correspondences in a robust least-squares refit, repeated until it settles.
+    The result is kept only if it lowers the mean of the recognised residuals
+    and the capped pair distances together: unrecognised signs pull the map
+    into place, but cannot drag it away from what was recognised.
+    """
+    from scipy.spatial import cKDTree
+
+    if all_map_xy is None or observed_xy is None or len(observed_xy) == 0:
+        return T
+    all_map_xy, observed_xy = np.asarray(all_map_xy, float), np.asarray(observed_xy, float)
+    tree = cKDTree(observed_xy)
+
+    def cost(S):
+        d, _ = tree.query(S.apply(all_map_xy))
+        pairs = np.minimum(d, max_pair_m)
+        recognised = np.linalg.norm(S.apply(map_xy) - world_xy, axis=1)
+        return float(np.concatenate([recognised, pairs]).mean())
+
+    best = T
+    for _ in range(iterations):
+        d, idx = tree.query(best.apply(all_map_xy), distance_upper_bound=max_pair_m)
+        ok = np.isfinite(d)
+        if ok.sum() < 2:
+            break
+        src = np.vstack([map_xy, all_map_xy[ok]])
+        dst = np.vstack([world_xy, observed_xy[idx[ok]]])
+        nxt = _refine(best, src, dst, np.ones(len(src)), loss="soft_l1", f_scale=1.0)
+        settled = abs(nxt.scale - best.scale) < 1e-6 * best.scale and abs(nxt.theta - best.theta) < 1e-6
+        best = nxt
+        if settled:
+            break
+    return best if cost(best) < cost(T) else T
+
+
 def _finish(T: Similarity2D, map_xy, world_xy, threshold: float) -> Similarity2D:
     err = np.linalg.norm(T.apply(map_xy) - world_xy, axis=1)
     inl = err < threshold
@@ -75,6 +114,7 @@ class MagsacAligner(Aligner):
         inlier_m: float = Field(6.0, gt=0, description="residual threshold reported as inliers (m)")
         max_hypotheses: int = Field(2000, ge=1)
         min_spread_m: float = Field(1.0, gt=0, description="world landmarks closer than this are degenerate")
+        icp: bool = Field(False, description="refine with ICP against every observed text instance (not yet evaluated in episodes)")
         seed: int = 0
 
     def _weights(self, r: np.ndarray) -> np.ndarray:
@@ -84,7 +124,7 @@ class MagsacAligner(Aligner):
         w[r > 3 * self.params.sigma_max_m] = 0.0
         return w
 
-    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray) -> Similarity2D | None:
+    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy=None, observed_xy=None) -> Similarity2D | None:
         map_xy, world_xy = np.asarray(map_xy, float), np.asarray(world_xy, float)
         if _refused(map_xy, world_xy, self.params.min_spread_m):
             return None
@@ -109,6 +149,8 @@ class MagsacAligner(Aligner):
             if w.sum() < 1e-9:
                 break
             T = _refine(T, map_xy, world_xy, w + 1e-9, loss="linear")
+        if self.params.icp:
+            T = icp_refine(T, map_xy, world_xy, all_map_xy, observed_xy)
         return _finish(T, map_xy, world_xy, self.params.inlier_m)
 
 
@@ -120,8 +162,9 @@ class RansacAligner(Aligner):
     class Params(Params):
         threshold_m: float = Field(6.0, gt=0, description="RANSAC reprojection threshold (m)")
         min_spread_m: float = Field(1.0, gt=0)
+        icp: bool = Field(False, description="refine with ICP against every observed text instance (not yet evaluated in episodes)")
 
-    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray) -> Similarity2D | None:
+    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy=None, observed_xy=None) -> Similarity2D | None:
         import cv2
 
         map_xy, world_xy = np.asarray(map_xy, float), np.asarray(world_xy, float)
@@ -139,6 +182,8 @@ class RansacAligner(Aligner):
             mask = inl.ravel().astype(bool)
             if mask.sum() >= 2:
                 T = _refine(T, map_xy[mask], world_xy[mask], np.ones(int(mask.sum())), loss="linear")
+        if T is not None and self.params.icp:
+            T = icp_refine(T, map_xy, world_xy, all_map_xy, observed_xy)
         return _finish(T, map_xy, world_xy, self.params.threshold_m) if T else None
 
 
