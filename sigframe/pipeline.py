@@ -164,7 +164,7 @@ class Episode:
                     if not ranked:
                         continue
                     top = ranked[0]
-                    inst.best_score = max(getattr(inst, "best_score", -1.0), top.score)  # type: ignore[attr-defined]
+                    inst.best_score = top.score if inst.best_score is None else max(inst.best_score, top.score)
                     if top.score >= self.recognizer.params.gamma_recall:
                         lid = id_of_name[top.name]
                         new = self.signage.update(top.name, inst, top.score, t)
@@ -270,7 +270,7 @@ class Episode:
         recognised = {e.instance_id for e in self.signage.entries.values() if e.score >= run.confirm_score}
         out = []
         for inst in self.fusion.instances:
-            score = getattr(inst, "best_score", None)
+            score = inst.best_score
             if score is None or score < run.viewpoint_min_score or inst.id in visited or inst.id in recognised:
                 continue
             pose = place_viewpoint(inst.centroid, inst.normal, grid, run.viewpoint_distance_m)

@@ -168,6 +168,7 @@ class TextInstance:
     last_seen: float = 0.0
     best_region_px: float = 0.0  # largest image area this text was seen with
     crop: np.ndarray | None = None  # the image of that largest view
+    best_score: float | None = None  # highest recognition score this instance got (s_v of its viewpoint)
 
     def evidence(self) -> TextEvidence:
         f = self.feature / (np.linalg.norm(self.feature) or 1.0)
