@@ -293,3 +293,23 @@ def bench_recall_cmd(dataset: Path | None, configs: tuple[Path, ...], out: Path,
     results = run_recall(items, names, methods)
     write_report(results, {"source": source, "views": len(items), "names": len(names), "path": str(dataset)}, out)
     click.echo((out / "table.md").read_text(encoding="utf-8"), nl=False)
+
+
+@bench_grp.command("explore")
+@click.argument("configs", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("--out", "out", required=True, type=click.Path(path_type=Path))
+@click.option("--starts", default=2, show_default=True, help="start points per venue (environment robot.start_choice)")
+@click.option("--trials", default=3, show_default=True, help="seeded trials per start point")
+@click.option("--workers", default=1, show_default=True, help="local worker processes")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="applied to every config")
+def bench_explore_cmd(configs: tuple[Path, ...], out: Path, starts: int, trials: int, workers: int,
+                      overrides: tuple[str, ...]) -> None:
+    """Table III sweep: CONFIGS x start points x trials; resumes finished trials, reports crashed ones."""
+    from .bench_explore import plan_trials, run_sweep, write_report
+
+    for cfg in configs:  # fail early on a bad config, not in a worker
+        load_config(cfg, overrides)
+    plan = plan_trials(list(configs), starts, trials, out, overrides)
+    results = run_sweep(plan, workers, progress=lambda done, total: click.echo(f"trial {done}/{total} done", err=True))
+    write_report(results, out)
+    click.echo((out / "table.md").read_text(encoding="utf-8"), nl=False)

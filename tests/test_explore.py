@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -239,3 +240,33 @@ def test_icp_refinement_uses_unrecognised_signs():
     err = np.linalg.norm(T.apply(venue[2:]) - true.apply(venue[2:]), axis=1).mean()
     assert err < 0.5 * err0, (err, err0)
     assert build("aligner", "magsac", icp=True).fit(map_xy, world, venue, observed).scale == pytest.approx(0.1, rel=0.02)
+
+
+def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
+    from conftest import REPO
+
+    cfg = REPO / "examples" / "explore-scene1.yaml"
+    args = ["bench", "explore", cfg, "--out", tmp_path / "sweep", "--starts", "2", "--trials", "1",
+            "--set", "run.max_sim_time_s=6", "--set", "environment.params.world.pedestrians=0"]
+    res = cli(*args)
+    assert res.exit_code == 0, res.output
+    doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
+    assert [(t["start"], t["status"]) for t in doc["trials"]] == [(0, "ok"), (1, "ok")]
+    starts = {json.loads((Path(t["out"]) / "trajectory.json").read_text())["trajectory"][0][1] for t in doc["trials"]}
+    assert len(starts) == 2  # two different start points
+    assert "start 1: coverage" in (tmp_path / "sweep" / "table.md").read_text()
+    assert (tmp_path / "sweep" / "progress.png").exists()
+    # rerun: finished trials are not run again
+    res = cli(*args)
+    doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
+    assert [t["status"] for t in doc["trials"]] == ["cached", "cached"]
+    # a trial that crashes is reported and does not stop the sweep
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(cfg.read_text().replace("source: scene1, seed: 0", "source: osm, seed: 0"))
+    res = cli("bench", "explore", bad, "--out", tmp_path / "sweep2", "--starts", "1", "--trials", "2",
+              "--set", "run.max_sim_time_s=5")
+    assert res.exit_code == 0
+    doc = json.loads((tmp_path / "sweep2" / "results.json").read_text())
+    assert [t["status"] for t in doc["trials"]] == ["error", "error"]
+    assert "osm_path" in doc["trials"][0]["error"]
+    assert "2 trial(s) failed" in (tmp_path / "sweep2" / "table.md").read_text()

@@ -80,6 +80,7 @@ class RobotParams(Params):
     v_max: float = Field(0.8, gt=0, description="Table I v_linear (m/s)")
     omega_max: float = Field(1.0, gt=0, description="angular speed limit (rad/s)")
     start: tuple[float, float, float] | None = Field(None, description="x, y, yaw; none: the plan's start")
+    start_choice: int = Field(0, ge=0, description="0: the open spot nearest the centre; k > 0: the k-th alternative start, far from it")
     odom_drift: float = Field(0.0, ge=0, description="odometry noise, metres per metre travelled")
 
 
@@ -224,9 +225,18 @@ class SimMall(Environment):
                     best, best_score = (x, y), score
         if best is None:
             raise InputError(f"{self.plan.name}: no free start pose near the centre of the walkable space")
+        k = self.params.robot.start_choice
+        if k > 0:  # alternative starts: open spots spread over the mall, farthest from the centre first
+            x0, y0, x1, y1 = walk.bounds
+            spots = [(x, y) for x in np.arange(x0, x1, 2.0) for y in np.arange(y0, y1, 2.0)
+                     if self.world.clearance(x, y) > 1.2]
+            spots.sort(key=lambda q: -math.dist(q, best))
+            if not spots:
+                raise InputError(f"{self.plan.name}: no alternative start pose with 1.2 m of clearance")
+            best = spots[min(len(spots) - 1, (k - 1) * max(1, len(spots) // 8))]
         yaw = max(np.linspace(-math.pi, math.pi, 24, endpoint=False),
                   key=lambda a: self.world.clearance(best[0] + 3 * math.cos(a), best[1] + 3 * math.sin(a)))
-        return Pose2D(best[0], best[1], float(yaw))
+        return Pose2D(float(best[0]), float(best[1]), float(yaw))
 
     def reset(self, seed: int = 0) -> Observation:
         self._rng = np.random.default_rng(seed)
