@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import functools
 import glob
+import importlib
 import logging
+from pathlib import Path
 
 log = logging.getLogger(__name__)
 
@@ -48,3 +50,11 @@ def matplotlib_cjk_family() -> str | None:
 # as the paper; CJK from Noto Sans CJK Regular). The simulator's sign fonts must
 # stay disjoint from these; a test checks it.
 PRIOR_FONT_PACKAGES = ("fontpkg-arimo", "cvttf-NotoSansCJK-Regular")
+
+
+def package_font_file(module: str) -> Path | None:
+    """The upright regular face shipped by a font package (fontpkg-*, cvttf-*), else its first face."""
+    root = Path(importlib.import_module(module).__file__).parent
+    files = sorted(p for p in root.rglob("*") if p.suffix.lower() in (".ttf", ".otf", ".ttc"))
+    regular = [p for p in files if "Regular" in p.name and "Italic" not in p.name]
+    return (regular or files or [None])[0]

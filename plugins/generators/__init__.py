@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import functools
 import hashlib
-import importlib
 import logging
 from pathlib import Path
 from typing import ClassVar
@@ -17,7 +16,7 @@ from pydantic import Field
 from sigframe import hookimpl
 from sigframe.components import Generator
 from sigframe.errors import InputError
-from sigframe.fonts import cjk_font_path
+from sigframe.fonts import cjk_font_path, package_font_file
 from sigframe.imageio import read_image_bgr
 from sigframe.registry import Params
 
@@ -25,12 +24,10 @@ log = logging.getLogger(__name__)
 
 
 def _font_file(module: str) -> str:
-    root = Path(importlib.import_module(module).__file__).parent
-    files = sorted(p for p in root.rglob("*") if p.suffix.lower() in (".ttf", ".otf", ".ttc"))
-    regular = [p for p in files if "Regular" in p.name and "Italic" not in p.name]
-    if not (regular or files):
+    path = package_font_file(module)
+    if path is None:
         raise InputError(f"font package {module} has no font file")
-    return str((regular or files)[0])
+    return str(path)
 
 
 def _needs_cjk(text: str) -> bool:

@@ -168,8 +168,10 @@ def _reject_reason(t: OcrText, text: str, opts: ImageMapOptions) -> str | None:
         return "no letters (number, symbol or punctuation)"
     if re.fullmatch(r"[\W\d_]*\d+\s*(m|km|ft|mi)\W*", text, flags=re.IGNORECASE):
         return "a scale bar"
+    if text.startswith("©"):
+        return "map UI text (an attribution)"
     for word in opts.exclude:
-        if fuzz.ratio(text.casefold(), word.casefold()) >= 90 or text.casefold().startswith("©"):
+        if fuzz.ratio(text.casefold(), word.casefold()) >= 90:
             return f"map UI text ({word!r})"
     return None
 

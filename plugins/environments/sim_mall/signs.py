@@ -20,6 +20,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFilter, ImageFont
 
 from sigframe.errors import InputError
+from sigframe.fonts import package_font_file
 
 log = logging.getLogger(__name__)
 
@@ -80,12 +81,9 @@ def sign_fonts() -> tuple[SignFont, ...]:
         if importlib.util.find_spec(module) is None:
             log.warning("sign font package %s is not installed; its style is skipped", package)
             continue
-        root = Path(importlib.import_module(module).__file__).parent
-        files = sorted(p for p in root.rglob("*") if p.suffix.lower() in (".ttf", ".otf", ".ttc"))
-        files = [p for p in files if "Regular" in p.name] or files  # one face per family
-        if not files:
+        path = package_font_file(module)  # one face per family
+        if path is None:
             continue
-        path = files[0]
         font = TTCollection(str(path)).fonts[0] if path.suffix.lower() == ".ttc" else TTFont(str(path), lazy=True)
         cmap = frozenset(font.getBestCmap() or {})
         found.append(SignFont(package, str(path), style, cmap))
