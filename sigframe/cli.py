@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.table import Table
 
 from . import __version__
-from .config import ComponentSpec, load_config, resolve_config
+from .config import ComponentSpec, apply_overrides, load_config, resolve_config
 from .errors import SigframeError
 from .registry import Kind, default_registry
 
@@ -125,7 +125,6 @@ _SUFFIX_READER = {".json": "json", ".geojson": "osm-indoor"}
 def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | None, route_name: str,
                     gamma_map: float | None, start: str | None, seed: int, overrides: tuple[str, ...]) -> None:
     """Read a venue map (image, venue JSON or OSM indoor GeoJSON) into OUT (JSON + PNG)."""
-    from .config import apply_overrides
     from .venue.draw import draw_venue
 
     reader = reader or _SUFFIX_READER.get(source.suffix.lower(), "image")
