@@ -1,11 +1,18 @@
-"""Exploration sweeps (paper V-C, Table III): configs x start points x seeded trials, one harness.
+"""Exploration sweeps (paper V-C, Tables III-IV, Figs. 6-7): methods x venues x start points x seeds.
 
-Every trial is one ``sigframe run`` in its own process, written to
-``OUT/trials/<config>/start<k>/seed<s>/``. A trial whose ``metrics.json``
-exists is not run again (an interrupted sweep resumes); a trial that crashes
-leaves ``error.txt`` and the sweep goes on. ``results.json`` holds every trial,
-``table.md`` the paper's layout (coverage "mean +/- std / N", time per sign
-"mean +/- std"), ``progress.png`` the Fig. 7 curves (signs covered over time).
+A *venue* is a config file; a *method* is a label plus ``--set`` overrides
+applied to every venue config (``ours``, ``rrt-exploration:
+planner.name=rrt-exploration``, ``beta=3: planner.params.beta=3``), so the
+compared methods differ only in plugin names and params. Every trial is one
+episode in its own process (local pool or Ray), written to
+``OUT/trials/<method>/<venue>/start<k>/seed<s>/``. A trial whose
+``metrics.json`` exists is not run again (an interrupted sweep resumes); a
+trial that crashes leaves ``error.txt`` and the sweep goes on.
+
+Outputs: ``results.json`` (every trial), ``table.md`` (the paper's layout:
+coverage "mean +/- std / N", time per sign "mean +/- std", and the time to the
+last sign as a ratio to the oracle tour), ``progress.png`` (Fig. 7 curves) and
+``trajectories.png`` (Fig. 6: one episode per venue and method).
 """
 
 from __future__ import annotations
@@ -17,68 +24,155 @@ import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
+
+from .errors import ConfigError
 
 log = logging.getLogger(__name__)
+
+EXECUTORS = ("local", "ray")
+
+
+@dataclass(frozen=True)
+class Method:
+    label: str
+    overrides: tuple[str, ...] = ()
+
+    @classmethod
+    def parse(cls, text: str) -> Method:
+        """``LABEL`` or ``LABEL: KEY=VALUE [KEY=VALUE ...]`` (overrides separated by spaces)."""
+        label, _, rest = text.partition(":")
+        label = label.strip()
+        if not label or "/" in label:
+            raise ConfigError(f"--method {text!r}: needs a label without '/' before ':' (e.g. 'baseline: planner.name=rrt-exploration')")
+        overrides = tuple(rest.split())
+        bad = [o for o in overrides if "=" not in o]
+        if bad:
+            raise ConfigError(f"--method {text!r}: overrides must be KEY=VALUE, got {', '.join(bad)}")
+        return cls(label, overrides)
 
 
 @dataclass(frozen=True)
 class Trial:
     config: Path
-    label: str
+    venue: str
+    method: str
     start: int
     seed: int
     overrides: tuple[str, ...]
     out: Path
 
+    @property
+    def key(self) -> dict[str, Any]:
+        return {"method": self.method, "venue": self.venue, "start": self.start, "seed": self.seed, "out": str(self.out)}
 
-def plan_trials(configs: list[Path], starts: int, trials: int, out: Path, overrides: tuple[str, ...] = ()) -> list[Trial]:
-    plan = []
-    for cfg in configs:
-        for k in range(starts):
-            for s in range(trials):
-                plan.append(Trial(cfg, cfg.stem, k, s, overrides, out / "trials" / cfg.stem / f"start{k}" / f"seed{s}"))
-    return plan
+    def episode_overrides(self) -> list[str]:
+        return [*self.overrides, f"run.seed={self.seed}", f"environment.params.robot.start_choice={self.start}"]
+
+
+def plan_trials(configs: list[Path], methods: list[Method], starts: int, trials: int, out: Path,
+                overrides: tuple[str, ...] = ()) -> list[Trial]:
+    venues = [c.stem for c in configs]
+    if len(set(venues)) != len(venues):
+        raise ConfigError(f"venue configs must have distinct file names, got {', '.join(map(str, configs))}")
+    if len({m.label for m in methods}) != len(methods):
+        raise ConfigError(f"method labels must be distinct, got {', '.join(m.label for m in methods)}")
+    return [Trial(cfg, cfg.stem, m.label, k, s, (*overrides, *m.overrides), out / "trials" / m.label / cfg.stem / f"start{k}" / f"seed{s}")
+            for m in methods for cfg in configs for k in range(starts) for s in range(trials)]
 
 
 def run_trial(trial: Trial) -> dict[str, Any]:
-    """Run one trial (in a worker process); its metrics, or its error."""
+    """Run one trial (in a worker); its metrics and the oracle tour of its start, or its error."""
     from .config import load_config
     from .pipeline import run_episode
 
     done = trial.out / "metrics.json"
     if done.exists():
-        return {"status": "cached", "metrics": json.loads(done.read_text(encoding="utf-8"))}
+        return {**trial.key, "status": "cached", "metrics": json.loads(done.read_text(encoding="utf-8")),
+                "oracle": _read_json(trial.out / "oracle.json")}
     trial.out.mkdir(parents=True, exist_ok=True)
     try:
-        cfg = load_config(trial.config, [*trial.overrides, f"run.seed={trial.seed}",
-                                         f"environment.params.robot.start_choice={trial.start}"])
-        return {"status": "ok", "metrics": run_episode(cfg, trial.out, show_progress=False)}
+        cfg = load_config(trial.config, trial.episode_overrides())
+        oracle = oracle_of(cfg)
+        (trial.out / "oracle.json").write_text(json.dumps(oracle, ensure_ascii=False, indent=1), encoding="utf-8")
+        metrics = run_episode(cfg, trial.out, show_progress=False)
+        return {**trial.key, "status": "ok", "metrics": metrics, "oracle": oracle}
     except Exception as err:  # noqa: BLE001 - a crashing trial must not stop the sweep
         (trial.out / "error.txt").write_text(traceback.format_exc(), encoding="utf-8")
-        return {"status": "error", "error": f"{type(err).__name__}: {err}"}
+        return {**trial.key, "status": "error", "error": f"{type(err).__name__}: {err}"}
 
 
-def run_sweep(plan: list[Trial], workers: int = 1, progress=None) -> list[dict[str, Any]]:
+def oracle_of(cfg) -> dict[str, Any]:
+    """The oracle tour of the config's environment from its start pose."""
+    from .oracle import oracle_tour
+    from .registry import Kind
+
+    env = cfg.components[Kind.ENVIRONMENT].build()
+    try:
+        env.reset(cfg.run.seed)
+        truth = env.truth()
+        names = {s.name for s in truth.shops} & set(env.venue_map().names)
+        robot = getattr(env.params, "robot", None)
+        return oracle_tour(truth, env.true_pose(), names, speed_mps=getattr(robot, "v_max", 0.8),
+                           view_distance_m=cfg.run.viewpoint_distance_m,
+                           robot_radius_m=getattr(robot, "radius_m", 0.3)).as_dict()
+    finally:
+        env.close()
+
+
+def _read_json(path: Path):
+    return json.loads(path.read_text(encoding="utf-8")) if path.exists() else None
+
+
+def run_sweep(plan: list[Trial], workers: int = 1, executor: str = "local", address: str | None = None,
+              progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
+    """Run every trial; results in plan order whatever order they finished in."""
+    if executor not in EXECUTORS:
+        raise ConfigError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
     results: list[dict[str, Any]] = []
-    if workers <= 1:
+
+    def done(result):
+        results.append(result)
+        if progress:
+            progress(len(results), len(plan))
+
+    if executor == "ray":
+        _run_on_ray(plan, address, done)
+    elif workers <= 1:
         for trial in plan:
-            results.append({**_key(trial), **run_trial(trial)})
-            if progress:
-                progress(len(results), len(plan))
-        return results
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(run_trial, t): t for t in plan}
-        for fut in as_completed(futures):
-            results.append({**_key(futures[fut]), **fut.result()})
-            if progress:
-                progress(len(results), len(plan))
-    order = {(t.label, t.start, t.seed): i for i, t in enumerate(plan)}
-    return sorted(results, key=lambda r: order[(r["config"], r["start"], r["seed"])])
+            done(run_trial(trial))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for fut in as_completed([pool.submit(run_trial, t) for t in plan]):
+                done(fut.result())
+    order = {t.out.as_posix(): i for i, t in enumerate(plan)}
+    return sorted(results, key=lambda r: order[Path(r["out"]).as_posix()])
 
 
-def _key(t: Trial) -> dict[str, Any]:
-    return {"config": t.label, "start": t.start, "seed": t.seed, "out": str(t.out)}
+def _run_on_ray(plan: list[Trial], address: str | None, done: Callable[[dict], None]) -> None:
+    """One Ray task per trial (one CPU each); ``address`` joins a running cluster, None starts a local one."""
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError("--executor ray needs Ray: pip install 'sigframe[ray]'") from None
+    started = not ray.is_initialized()
+    if started:
+        # workers import sigframe from their own environment: a cluster needs it installed on every node
+        ray.init(address=address, include_dashboard=False, log_to_driver=False)
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=0)(run_trial)
+        pending = [remote.remote(Trial(t.config.resolve(), t.venue, t.method, t.start, t.seed, t.overrides, t.out.resolve()))
+                   for t in plan]
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            result = ray.get(ready[0])
+            done(result)
+    finally:
+        if started:
+            ray.shutdown()
+
+
+# ---------------------------------------------------------------- report
 
 
 def _mean_std(values: list[float]) -> str:
@@ -88,52 +182,113 @@ def _mean_std(values: list[float]) -> str:
     return f"{statistics.mean(values):.2f} +/- {sd:.2f}"
 
 
-def write_report(results: list[dict[str, Any]], out: Path) -> None:
+def last_sign_time(metrics: dict[str, Any]) -> float | None:
+    times = metrics.get("first_recognition_s") or {}
+    return max(times.values()) if times else None
+
+
+def write_report(results: list[dict[str, Any]], out: Path, title: str = "Exploration sweep") -> None:
+    """results.json, table.md, progress.png and trajectories.png of a finished sweep."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps({"trials": results}, ensure_ascii=False, indent=1), encoding="utf-8")
+    methods = list(dict.fromkeys(r["method"] for r in results))
+    columns = list(dict.fromkeys((r["venue"], r["start"]) for r in results))
+
+    def cell_trials(method, venue, start):
+        return [r for r in results if r["method"] == method and r["venue"] == venue and r["start"] == start and "metrics" in r]
+
+    head = "| method | " + " | ".join(f"{v} start {k}: coverage | {v} start {k}: time per sign (s)" for v, k in columns) + " |"
+    lines = [f"{title}: signage coverage and exploration time per sign (simulated)", "", head,
+             "|---|" + "---|---|" * len(columns)]
+    for m in methods:
+        cells = []
+        for v, k in columns:
+            ok = [r["metrics"] for r in cell_trials(m, v, k)]
+            total = ok[0]["signs_total"] if ok else "?"
+            cells += [f"{_mean_std([x['signs_recognized'] for x in ok])} / {total}",
+                      _mean_std([x["time_per_sign_s"] for x in ok if x["time_per_sign_s"] is not None])]
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    lines += ["", "Time to the last recognised sign, as a ratio to the oracle tour (known map, one viewpoint per sign, "
+              "0.8 m/s); in brackets: trials that found every sign / trials", "",
+              "| method | " + " | ".join(f"{v} start {k}" for v, k in columns) + " |", "|---|" + "---|" * len(columns)]
+    oracle_row = []
+    for v, k in columns:
+        oracles = [r["oracle"]["time_s"] for r in results if r["venue"] == v and r["start"] == k and r.get("oracle")]
+        oracle_row.append(f"{oracles[0]:.1f} s" if oracles else "-")
+    lines.append("| oracle tour | " + " | ".join(oracle_row) + " |")
+    for m in methods:
+        cells = []
+        for v, k in columns:
+            trials = cell_trials(m, v, k)
+            ratios = [last_sign_time(r["metrics"]) / r["oracle"]["time_s"] for r in trials
+                      if r.get("oracle") and r["oracle"]["time_s"] > 0 and last_sign_time(r["metrics"]) is not None]
+            complete = sum(1 for r in trials if r["metrics"]["signs_recognized"] == r["metrics"]["signs_total"])
+            cells.append(f"{_mean_std(ratios)} [{complete}/{len(trials)}]")
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    failed = [r for r in results if r["status"] == "error"]
+    if failed:
+        lines += ["", f"{len(failed)} trial(s) failed:"] + [
+            f"- {r['method']} {r['venue']} start {r['start']} seed {r['seed']}: {r['error']} (see {r['out']}/error.txt)" for r in failed]
+    (out / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    _progress_figure(results, methods, columns, out / "progress.png")
+    _trajectory_figure(results, methods, columns, out / "trajectories.png")
+
+
+def _progress_figure(results, methods, columns, path: Path) -> None:
+    """Fig. 7: signs covered against simulated time, mean over trials, one panel per venue and start."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "results.json").write_text(json.dumps({"trials": results}, ensure_ascii=False, indent=1), encoding="utf-8")
-    configs = list(dict.fromkeys(r["config"] for r in results))
-    starts = sorted({r["start"] for r in results})
-    lines = ["Coverage rates and exploration time per sign (simulated)", "",
-             "| config | " + " | ".join(f"start {k}: coverage | start {k}: time per sign (s)" for k in starts) + " |",
-             "|---|" + "---|---|" * len(starts)]
-    for c in configs:
-        cells = []
-        for k in starts:
-            ok = [r["metrics"] for r in results if r["config"] == c and r["start"] == k and "metrics" in r]
-            total = ok[0]["signs_total"] if ok else "?"
-            cov = _mean_std([m["signs_recognized"] for m in ok])
-            tps = _mean_std([m["time_per_sign_s"] for m in ok if m["time_per_sign_s"] is not None])
-            cells += [f"{cov} / {total}", tps]
-        lines.append(f"| {c} | " + " | ".join(cells) + " |")
-    failed = [r for r in results if r["status"] == "error"]
-    if failed:
-        lines += ["", f"{len(failed)} trial(s) failed:"] + [f"- {r['config']} start {r['start']} seed {r['seed']}: {r['error']}" for r in failed]
-    (out / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
-    for c in configs:
-        for k in starts:
-            curves = []
-            for r in results:
-                if r["config"] != c or r["start"] != k or "metrics" not in r:
-                    continue
-                times = sorted(r["metrics"].get("first_recognition_s", {}).values())
-                curves.append(times)
-            if not curves:
-                continue
-            horizon = max((r["metrics"]["sim_time_s"] for r in results if r["config"] == c and "metrics" in r), default=1)
-            grid = [horizon * i / 200 for i in range(201)]
-            mean = [statistics.mean(sum(1 for t in times if t <= g) for times in curves) for g in grid]
-            ax.step(grid, mean, where="post", label=f"{c}, start {k} ({len(curves)} trials)")
-    ax.set_xlabel("simulated time (s)")
-    ax.set_ylabel("signs covered (mean over trials)")
-    ax.set_title("Exploration progress (simulated)", fontsize=10)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7)
+    fig, axes = plt.subplots(1, len(columns), figsize=(4.6 * len(columns), 3.8), dpi=110, squeeze=False)
+    for ax, (venue, start) in zip(axes[0], columns):
+        here = [r for r in results if r["venue"] == venue and r["start"] == start and "metrics" in r]
+        horizon = max((r["metrics"]["sim_time_s"] for r in here), default=1.0)
+        grid = [horizon * i / 300 for i in range(301)]
+        for m in methods:
+            curves = [sorted(r["metrics"].get("first_recognition_s", {}).values()) for r in here if r["method"] == m]
+            if curves:
+                mean = [statistics.mean(sum(1 for t in times if t <= g) for times in curves) for g in grid]
+                ax.step(grid, mean, where="post", label=f"{m} ({len(curves)} trials)")
+        oracle = next((r["oracle"] for r in here if r.get("oracle")), None)
+        if oracle:
+            ax.axvline(oracle["time_s"], color="0.4", ls="--", lw=1, label="oracle tour (all signs)")
+        total = next((r["metrics"]["signs_total"] for r in here), None)
+        if total:
+            ax.set_ylim(0, total + 0.5)
+        ax.set_title(f"{venue}, start {start}", fontsize=10)
+        ax.set_xlabel("simulated time (s)")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("signs covered (mean over trials)")
+    axes[0][-1].legend(fontsize=7, loc="lower right")
+    fig.suptitle("Exploration progress (simulated)", fontsize=11)
     fig.tight_layout()
-    fig.savefig(out / "progress.png")
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _trajectory_figure(results, methods, columns, path: Path) -> None:
+    """Fig. 6: the first trial's trajectory picture of each method (columns) per venue and start (rows)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.image as mpimg
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(columns), len(methods), figsize=(6.5 * len(methods), 5.0 * len(columns)),
+                             dpi=100, squeeze=False)
+    for i, (venue, start) in enumerate(columns):
+        for j, m in enumerate(methods):
+            ax = axes[i][j]
+            ax.axis("off")
+            first = next((r for r in results if r["method"] == m and r["venue"] == venue and r["start"] == start
+                          and "metrics" in r and (Path(r["out"]) / "trajectory.png").exists()), None)
+            if first is None:
+                ax.text(0.5, 0.5, "no finished trial", ha="center", va="center")
+                continue
+            ax.imshow(mpimg.imread(Path(first["out"]) / "trajectory.png"))
+            ax.set_title(f"{m} | {venue}, start {start}, seed {first['seed']}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
     plt.close(fig)

@@ -171,7 +171,9 @@ def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | No
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="dotted override")
 @click.option("--out", "out", type=click.Path(path_type=Path), default=None, help="output folder (default: run.out_dir)")
 @click.option("--quiet", is_flag=True, help="no progress bar")
-def run_cmd(config: Path, overrides: tuple[str, ...], out: Path | None, quiet: bool) -> None:
+@click.option("--rerun", "rerun", type=click.Path(path_type=Path), default=None, metavar="FILE.rrd",
+              help="also record the episode for the Rerun viewer (needs sigframe[rerun])")
+def run_cmd(config: Path, overrides: tuple[str, ...], out: Path | None, quiet: bool, rerun: Path | None) -> None:
     """Run one exploration episode (Algorithm 1); write metrics.json, the trajectory and the signage map."""
     from .pipeline import run_episode
 
@@ -179,11 +181,13 @@ def run_cmd(config: Path, overrides: tuple[str, ...], out: Path | None, quiet: b
     out = out or cfg.run.out_dir
     if out is None:
         raise SigframeError(f"{config}: no output folder: pass --out DIR or set run.out_dir")
-    metrics = run_episode(cfg, Path(out), show_progress=not quiet)
+    if rerun is not None and rerun.suffix != ".rrd":
+        raise click.BadParameter(f"{rerun}: a Rerun recording file must end in .rrd", param_hint="--rerun")
+    metrics = run_episode(cfg, Path(out), show_progress=not quiet, rerun=rerun)
     keys = ("signs_recognized", "signs_total", "false_recognitions", "coverage", "time_per_sign_s",
             "sim_time_s", "wall_time_s", "path_length_m", "stop_reason")
     click.echo(json.dumps({k: metrics[k] for k in keys}, ensure_ascii=False))
-    click.echo(f"wrote {out}/metrics.json, trajectory.png, signage_map.json")
+    click.echo(f"wrote {out}/metrics.json, trajectory.png, signage_map.json" + (f" and {rerun}" if rerun else ""))
 
 
 # ---------------------------------------------------------------- sim
@@ -297,18 +301,33 @@ def bench_recall_cmd(dataset: Path | None, configs: tuple[Path, ...], out: Path,
 @bench_grp.command("explore")
 @click.argument("configs", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", "out", required=True, type=click.Path(path_type=Path))
+@click.option("--method", "methods", multiple=True, metavar="'LABEL[: KEY=VALUE ...]'",
+              help="a compared method: a label and the overrides that make it (repeat; default: the configs as they are)")
 @click.option("--starts", default=2, show_default=True, help="start points per venue (environment robot.start_choice)")
 @click.option("--trials", default=3, show_default=True, help="seeded trials per start point")
 @click.option("--workers", default=1, show_default=True, help="local worker processes")
-@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="applied to every config")
-def bench_explore_cmd(configs: tuple[Path, ...], out: Path, starts: int, trials: int, workers: int,
+@click.option("--executor", type=click.Choice(["local", "ray"]), default="local", show_default=True)
+@click.option("--address", default=None, help="Ray cluster address (default: start a local Ray instance)")
+@click.option("--title", default="Exploration sweep", show_default=True, help="heading of table.md")
+@click.option("--report", "report", type=click.Path(path_type=Path), default=None,
+              help="folder for table.md, results.json and the figures (default: OUT); sweeps sharing OUT share trials")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="applied to every trial")
+def bench_explore_cmd(configs: tuple[Path, ...], out: Path, methods: tuple[str, ...], starts: int, trials: int,
+                      workers: int, executor: str, address: str | None, title: str, report: Path | None,
                       overrides: tuple[str, ...]) -> None:
-    """Table III sweep: CONFIGS x start points x trials; resumes finished trials, reports crashed ones."""
-    from .bench_explore import plan_trials, run_sweep, write_report
+    """Tables III-IV: METHODS x venue CONFIGS x start points x trials, with the oracle tour.
 
-    for cfg in configs:  # fail early on a bad config, not in a worker
-        load_config(cfg, overrides)
-    plan = plan_trials(list(configs), starts, trials, out, overrides)
-    results = run_sweep(plan, workers, progress=lambda done, total: click.echo(f"trial {done}/{total} done", err=True))
-    write_report(results, out)
-    click.echo((out / "table.md").read_text(encoding="utf-8"), nl=False)
+    Resumes finished trials; a crashing trial is reported and the sweep goes on.
+    """
+    from .bench_explore import Method, plan_trials, run_sweep, write_report
+
+    parsed = [Method.parse(m) for m in methods] or [Method("as-configured")]
+    for cfg in configs:  # fail early on a bad config or override, not in a worker
+        for m in parsed:
+            load_config(cfg, [*overrides, *m.overrides])
+    plan = plan_trials(list(configs), parsed, starts, trials, out, overrides)
+    results = run_sweep(plan, workers, executor, address,
+                        progress=lambda done, total: click.echo(f"trial {done}/{total} done", err=True))
+    report = report or out
+    write_report(results, report, title)
+    click.echo((report / "table.md").read_text(encoding="utf-8"), nl=False)

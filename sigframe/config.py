@@ -50,10 +50,18 @@ class RunSection(BaseModel):
     replan_s: float = Field(2.0, gt=0, description="fixed replanning period (paper: a fixed replan rate)")
     viewpoint_distance_m: float = Field(3.0, gt=0, description="viewpoints stand this far in front of a sign")
     viewpoint_min_score: float = Field(0.5, description="text instances scoring this much get a viewpoint")
-    confirm_score: float = Field(0.85, description="recognised with this score: no viewpoint needed")
+    confirm_score: float | None = Field(
+        None, description="a sign recognised with this score needs no viewpoint (null: the recognizer's gamma_recall, "
+        "i.e. every recognised landmark is done)")
     stuck_limit: int = Field(15, ge=1, description="consecutive planning failures before stopping as stuck")
     unrestricted_accept: float | None = Field(
         0.85, description="accept a match outside the h-hop candidates at this score (null: Eq. 1 strictly)")
+    candidate_radius_m: float | None = Field(
+        15.0, gt=0, description="once the venue map is aligned, landmarks predicted this close to a sign are "
+        "candidates too (Eq. 1 'based on the robot's real-time location'; null: h-hop only)")
+    subgoal_patience_s: float | None = Field(
+        60.0, gt=0, description="a next landmark not recognised this long after the robot came within 8 m of "
+        "where the aligned map puts it is passed over until the rest of the route is done (null: never)")
     switch_margin: float = Field(1.0, ge=0, description="a new goal must beat the current one by this utility")
     safety_margin_m: float = Field(0.25, ge=0, description="paths keep this much more than the robot radius from walls")
 
@@ -111,9 +119,16 @@ class PipelineConfig:
 Locations = dict[tuple[str, ...], str]  # dotted path -> "file:line" or "--set ..."
 
 
-def read_yaml(path: str | Path) -> tuple[dict[str, Any], Locations]:
-    """Read a YAML mapping and the source line of every key in it."""
+def read_yaml(path: str | Path, _chain: tuple[Path, ...] = ()) -> tuple[dict[str, Any], Locations]:
+    """Read a YAML mapping and the source line of every key in it.
+
+    A top-level ``base: OTHER.yaml`` (relative to this file) is read first and
+    this file's keys are merged over it; a section that names another plugin
+    replaces the base's section whole, since its params belong to the old one.
+    """
     path = Path(path)
+    if path.resolve() in _chain:
+        raise ConfigError(f"{path}: `base` chain loops back: {' -> '.join(map(str, (*_chain, path)))}")
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -134,7 +149,27 @@ def read_yaml(path: str | Path) -> tuple[dict[str, Any], Locations]:
         raise ConfigError(f"{path}: config must be a mapping of sections, got {type(data).__name__}")
     locations: Locations = {}
     _collect_locations(node, (), str(path), locations)
-    return data, locations
+    base = data.pop("base", None)
+    if base is None:
+        return data, locations
+    if not isinstance(base, str):
+        raise ConfigError(f"{locations[('base',)]}: base: must be a path to another config, got {base!r}")
+    base_data, base_locations = read_yaml(path.parent / base, (*_chain, path.resolve()))
+    locations.pop(("base",), None)
+    return _merge_over(base_data, data), {**base_locations, **locations}
+
+
+def _merge_over(base: dict[str, Any], top: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for key, value in top.items():
+        old = out.get(key)
+        same_plugin = not (isinstance(value, dict) and isinstance(old, dict) and "name" in value
+                           and value["name"] != old.get("name"))
+        if isinstance(value, dict) and isinstance(old, dict) and same_plugin:
+            out[key] = _merge_over(old, value)
+        else:
+            out[key] = value
+    return out
 
 
 def _collect_locations(node: yaml.Node, prefix: tuple[str, ...], src: str, out: Locations) -> None:

@@ -51,6 +51,7 @@ class EpisodeLog:
     alignment: Similarity2D | None = None
     frontiers: list = field(default_factory=list)
     viewpoints: list = field(default_factory=list)
+    subgoals: list[tuple[float, str, float, float]] = field(default_factory=list)  # t, landmark id, x, y
 
 
 def place_viewpoint(centroid, normal, grid, distance: float) -> Pose2D | None:
@@ -92,6 +93,8 @@ class Episode:
         self.path_planner = c[Kind.PATH_PLANNER].build()
         self.log = EpisodeLog()
         self.signage = SignageMap()
+        self._passed: set[str] = set()  # route landmarks passed over for now (see _subgoal)
+        self._near_since: dict[str, float] = {}
 
     # ------------------------------------------------------------ helpers
 
@@ -105,7 +108,8 @@ class Episode:
                 return True
         return False
 
-    def run(self, progress=None) -> dict[str, Any]:
+    def run(self, progress=None, recorder=None) -> dict[str, Any]:
+        """Algorithm 1 until a stop condition; the metrics. ``recorder``: a RerunRecorder (or alike)."""
         run = self.cfg.run
         wall0 = time.perf_counter()
         obs = self.env.reset(run.seed)
@@ -148,11 +152,12 @@ class Episode:
             # --- signage understanding (lines 5-11)
             t0 = time.perf_counter()
             perceive = t - last_perception >= run.perception_period_s - 1e-9
+            regions = None
             if perceive and obs.rgb is not None and obs.depth is not None:
                 last_perception = t
                 regions = self.spotter.spot(obs.rgb)
                 for inst in self.fusion.integrate(regions, obs):
-                    cands = candidate_names(route.graph, last_id, h)
+                    cands = self._candidates(route.graph, last_id, h, inst.centroid, venue, venue_xy)
                     ranked = self.recognizer.rank(inst.evidence(), cands)
                     if cands is not None and run.unrestricted_accept is not None and (
                             not ranked or ranked[0].score < self.recognizer.params.gamma_recall):
@@ -164,7 +169,7 @@ class Episode:
                     if not ranked:
                         continue
                     top = ranked[0]
-                    inst.best_score = top.score if inst.best_score is None else max(inst.best_score, top.score)
+                    inst.note_match(top.name, top.score)
                     if top.score >= self.recognizer.params.gamma_recall:
                         lid = id_of_name[top.name]
                         new = self.signage.update(top.name, inst, top.score, t)
@@ -174,6 +179,8 @@ class Episode:
                             if not ok:
                                 wrong.add(top.name)
                             log.info("t=%.1f recognised %s (%.2f)%s", t, top.name, top.score, "" if ok else " WRONG")
+                            if recorder is not None:
+                                recorder.event(t, f"recognised {top.name} ({top.score:.2f})" + ("" if ok else ", WRONG"))
                         found[lid] = np.asarray(self.signage.entries[top.name].centroid[:2])
                         last_id = lid
             self.log.perception_ms.append(1000 * (time.perf_counter() - t0))
@@ -187,8 +194,7 @@ class Episode:
                                      np.array(list(venue_xy.values())), observed)
                 if T is not None:
                     self.log.alignment = T
-                    nxt = route.next_after(last_id, set(found)) if last_id else None
-                    subgoal = T.apply(venue_xy[nxt])[0] if nxt else None
+                    subgoal = self._subgoal(route, last_id, set(found), T, venue_xy, pose, t)
             # --- stop conditions
             if signs_total and all(route_id in found for route_id in route.order if venue.landmark(route_id).name in truth_names):
                 stop_reason = "all_landmarks"
@@ -260,18 +266,63 @@ class Episode:
                     command = PathCommand(tuple(path))
             else:  # bounded recovery: turn in place to see more
                 command = VelocityCommand(0.0, 0.6)
+            if recorder is not None:
+                recorder.step(t, obs, regions, grid, self.log.frontiers, self.log.viewpoints, path, goal, subgoal,
+                              self.signage, (true.x, true.y))
             obs = self.env.step(command, run.step_s)
             if progress is not None:
                 progress(t, len(found), signs_total)
         wall = time.perf_counter() - wall0
         return self._metrics(t, wall, stop_reason, signs_total, wrong)
 
+    def _subgoal(self, route, last_id, found, T, venue_xy, pose, t):
+        """Where the aligned venue map puts the next route landmark (the g of Eq. 3), or None.
+
+        A landmark the robot has stood near for ``run.subgoal_patience_s`` without
+        recognising it (sign hidden or unreadable) is passed over, so one miss
+        cannot hold the robot in place; passed ones come back when the rest are found.
+        """
+        patience = self.cfg.run.subgoal_patience_s
+        nxt = route.next_after(last_id, found | self._passed) if last_id else None
+        if nxt is None and self._passed - found:
+            self._passed.clear()
+            nxt = route.next_after(last_id, found) if last_id else None
+        if nxt is None:
+            return None
+        g = T.apply(venue_xy[nxt])[0]
+        if not self.log.subgoals or self.log.subgoals[-1][1] != nxt:
+            self.log.subgoals.append((t, nxt, float(g[0]), float(g[1])))
+        if patience is not None and math.hypot(g[0] - pose.x, g[1] - pose.y) < 8.0:
+            since = self._near_since.setdefault(nxt, t)
+            if t - since > patience:
+                log.info("t=%.1f passing over landmark %s: not recognised near its predicted place", t, nxt)
+                self._passed.add(nxt)
+                self._near_since.pop(nxt)
+        return g
+
+    def _candidates(self, graph, last_id, h, centroid, venue, venue_xy) -> set[str] | None:
+        """NN(G, tau_{t-1}, h) of Eq. 1, plus the landmarks the aligned venue map puts near the sign."""
+        cands = candidate_names(graph, last_id, h)
+        radius, T = self.cfg.run.candidate_radius_m, self.log.alignment
+        if cands is None or radius is None or T is None:
+            return cands
+        ids = list(venue_xy)
+        predicted = T.apply(np.array([venue_xy[i] for i in ids]))
+        near = np.linalg.norm(predicted - np.asarray(centroid[:2]), axis=1) <= radius
+        return cands | {venue.landmark(i).name for i, close in zip(ids, near) if close}
+
     def _viewpoints(self, grid, visited: set[int], run) -> list[Viewpoint]:
-        recognised = {e.instance_id for e in self.signage.entries.values() if e.score >= run.confirm_score}
+        confirm = run.confirm_score if run.confirm_score is not None else self.recognizer.params.gamma_recall
+        confirmed = {name: e for name, e in self.signage.entries.items() if e.score >= confirm}
         out = []
         for inst in self.fusion.instances:
             score = inst.best_score
-            if score is None or score < run.viewpoint_min_score or inst.id in visited or inst.id in recognised:
+            if score is None or score < run.viewpoint_min_score or inst.id in visited:
+                continue
+            # a closer look is for signs that may be a landmark not found yet: not for another
+            # view of a found one (a strong match, or a weak one next to where it was found)
+            done = confirmed.get(inst.best_name)
+            if done is not None and (score >= confirm or math.dist(done.centroid[:2], inst.centroid[:2]) < 6.0):
                 continue
             pose = place_viewpoint(inst.centroid, inst.normal, grid, run.viewpoint_distance_m)
             if pose is not None:
@@ -307,12 +358,20 @@ class Episode:
         self.env.close()
 
 
-def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True) -> dict[str, Any]:
-    """Run one episode and write metrics.json, signage_map.json, trajectory.png, config.resolved.yaml."""
+def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True, rerun: Path | None = None) -> dict[str, Any]:
+    """Run one episode and write metrics.json, signage_map.json, trajectory.png, config.resolved.yaml.
+
+    ``rerun``: also record the episode to this .rrd file (sigframe.recording).
+    """
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.resolved.yaml").write_text(cfg.to_yaml(), encoding="utf-8")
+    recorder = None
+    if rerun is not None:
+        from .recording import RerunRecorder
+
+        recorder = RerunRecorder(rerun)
     episode = Episode(cfg)
     try:
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
@@ -322,7 +381,7 @@ def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True) -> d
             def progress(t, found, total):
                 bar.update(task, completed=min(t, cfg.run.max_sim_time_s), info=f"t={t:.0f} s, landmarks {found}/{total}")
 
-            metrics = episode.run(progress)
+            metrics = episode.run(progress, recorder)
         (out / "metrics.json").write_text(json.dumps(metrics, ensure_ascii=False, indent=2), encoding="utf-8")
         episode.signage.ground_regions(episode.mapper.grid)
         episode.signage.write_json(out / "signage_map.json")
@@ -330,10 +389,12 @@ def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True) -> d
         (out / "trajectory.json").write_text(json.dumps({
             "trajectory": episode.log.trajectory,
             "recognitions": [r.__dict__ for r in episode.log.recognitions],
-            "goals": episode.log.goals}), encoding="utf-8")
+            "goals": episode.log.goals, "subgoals": episode.log.subgoals}), encoding="utf-8")
         from .viz import draw_episode
 
         draw_episode(episode, metrics, out / "trajectory.png")
         return metrics
     finally:
         episode.close()
+        if recorder is not None:
+            recorder.close()

@@ -169,6 +169,12 @@ class TextInstance:
     best_region_px: float = 0.0  # largest image area this text was seen with
     crop: np.ndarray | None = None  # the image of that largest view
     best_score: float | None = None  # highest recognition score this instance got (s_v of its viewpoint)
+    best_name: str | None = None  # the landmark name that score was for
+
+    def note_match(self, name: str, score: float) -> None:
+        """Keep the best (name, score) any recognition gave this instance."""
+        if self.best_score is None or score > self.best_score:
+            self.best_name, self.best_score = name, score
 
     def evidence(self) -> TextEvidence:
         f = self.feature / (np.linalg.norm(self.feature) or 1.0)
@@ -192,6 +198,8 @@ class TextInstance:
         self.last_seen = max(self.last_seen, other.last_seen)
         if other.best_region_px > self.best_region_px:
             self.best_region_px, self.crop = other.best_region_px, other.crop
+        if other.best_score is not None:
+            self.note_match(other.best_name, other.best_score)
 
 
 # ---------------------------------------------------------------- signage map

@@ -159,3 +159,34 @@ def test_apply_overrides_does_not_mutate_input():
     out = apply_overrides(data, ["run.seed=2", "planner.params.beta=3"])
     assert data == {"run": {"seed": 1}}
     assert out == {"run": {"seed": 2}, "planner": {"params": {"beta": 3}}}
+
+
+def test_base_config_is_merged_under_the_file(tmp_path):
+    write(tmp_path, GOOD)
+    child = tmp_path / "sub" / "child.yaml"
+    child.parent.mkdir()
+    child.write_text("base: ../cfg.yaml\nroute:\n  params: {gamma_map: 60}\nrun: {seed: 5}\n", encoding="utf-8")
+    cfg = load_config(child)
+    assert cfg.component("route").params.gamma_map == 60
+    assert cfg.run.seed == 5 and cfg.run.max_sim_time_s == 300  # the rest comes from the base
+    assert cfg.component("venue").params.min_score == 0.7
+    # naming another plugin replaces the section: the base's params belonged to the old one
+    child.write_text("base: ../cfg.yaml\nvenue: {name: json, params: {path: v.json}}\n", encoding="utf-8")
+    assert load_config(child).component("venue").info.name == "json"
+    # errors in either file name that file and line
+    child.write_text("base: ../cfg.yaml\nroute:\n  params: {gamma_mep: 60}\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"child.yaml:3: route.params.gamma_mep: unknown key"):
+        load_config(child)
+    (tmp_path / "cfg.yaml").write_text(GOOD.replace("min_score: 0.7", "min_score: high"), encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"cfg.yaml:5: venue.params.min_score"):
+        load_config(child)
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("base: nowhere.yaml\n", "nowhere.yaml: no such config file"),
+    ("base: [a.yaml]\n", "base: must be a path"),
+    ("base: cfg.yaml\n", "`base` chain loops back"),
+])
+def test_bad_base(tmp_path, text, needle):
+    with pytest.raises(ConfigError, match=needle.replace("[", r"\[")):
+        load_config(write(tmp_path, text))

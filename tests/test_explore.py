@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -131,6 +132,11 @@ def test_utilities_match_the_papers_equations():
     assert planner.frontier_utility(p, behind, g) == pytest.approx(5 * 5 * -1.0 - 0.1 * 6)
     # before two landmarks: information gain in place of h, normalised to a 3 m disc
     assert planner.frontier_utility(p, Frontier((4.0, 0.0), 14.15), None) == pytest.approx(5 * 5 * 0.5 - 0.4, abs=1e-3)
+    # within near_subgoal_m (8 m) of the predicted landmark: information gain again, not its direction
+    assert planner.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(
+        5 * 5 * 0.5 - 0.4, abs=1e-3)
+    strict = build("planner", "signage-aware", near_subgoal_m=0)
+    assert strict.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(5 * 5 * -1.0 - 0.4)
     v = Viewpoint(Pose2D(3.0, 4.0, 0.0), 0.8, 1)
     assert planner.viewpoint_utility(p, v) == pytest.approx(9 * 0.8 - 0.1 * 5)
     goal = planner.select(Pose2D(0, 0, 0), [near_along, far_across], [v], g)
@@ -242,24 +248,34 @@ def test_icp_refinement_uses_unrecognised_signs():
     assert build("aligner", "magsac", icp=True).fit(map_xy, world, venue, observed).scale == pytest.approx(0.1, rel=0.02)
 
 
+SWEEP_QUICK = ("--set", "run.max_sim_time_s=6", "--set", "environment.params.world.pedestrians=0")
+
+
 def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
     from conftest import REPO
 
     cfg = REPO / "examples" / "explore-scene1.yaml"
     args = ["bench", "explore", cfg, "--out", tmp_path / "sweep", "--starts", "2", "--trials", "1",
-            "--set", "run.max_sim_time_s=6", "--set", "environment.params.world.pedestrians=0"]
+            "--method", "ours", "--method", "baseline: planner.name=rrt-exploration", *SWEEP_QUICK]
     res = cli(*args)
     assert res.exit_code == 0, res.output
     doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
-    assert [(t["start"], t["status"]) for t in doc["trials"]] == [(0, "ok"), (1, "ok")]
+    assert [(t["method"], t["start"], t["status"]) for t in doc["trials"]] == [
+        ("ours", 0, "ok"), ("ours", 1, "ok"), ("baseline", 0, "ok"), ("baseline", 1, "ok")]
+    resolved = (Path(doc["trials"][2]["out"]) / "config.resolved.yaml").read_text()
+    assert "name: rrt-exploration" in resolved
     starts = {json.loads((Path(t["out"]) / "trajectory.json").read_text())["trajectory"][0][1] for t in doc["trials"]}
     assert len(starts) == 2  # two different start points
-    assert "start 1: coverage" in (tmp_path / "sweep" / "table.md").read_text()
-    assert (tmp_path / "sweep" / "progress.png").exists()
+    oracle = doc["trials"][0]["oracle"]
+    assert len(oracle["order"]) == doc["trials"][0]["metrics"]["signs_total"] == 4 and not oracle["unreachable"]
+    assert oracle["time_s"] == pytest.approx(oracle["length_m"] / 0.8)
+    table = (tmp_path / "sweep" / "table.md").read_text()
+    assert "explore-scene1 start 1: coverage" in table and "| baseline |" in table and "| oracle tour |" in table
+    assert (tmp_path / "sweep" / "progress.png").exists() and (tmp_path / "sweep" / "trajectories.png").exists()
     # rerun: finished trials are not run again
     res = cli(*args)
     doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
-    assert [t["status"] for t in doc["trials"]] == ["cached", "cached"]
+    assert [t["status"] for t in doc["trials"]] == ["cached"] * 4
     # a trial that crashes is reported and does not stop the sweep
     bad = tmp_path / "bad.yaml"
     bad.write_text(cfg.read_text().replace("source: scene1, seed: 0", "source: osm, seed: 0"))
@@ -270,3 +286,164 @@ def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
     assert [t["status"] for t in doc["trials"]] == ["error", "error"]
     assert "osm_path" in doc["trials"][0]["error"]
     assert "2 trial(s) failed" in (tmp_path / "sweep2" / "table.md").read_text()
+
+
+def test_bench_explore_method_errors(tmp_path, cli):
+    from conftest import REPO
+
+    cfg = REPO / "examples" / "explore-scene1.yaml"
+    res = cli("bench", "explore", cfg, "--out", tmp_path / "o", "--method", "b: planner.nme=x")
+    assert res.exit_code == 2 and "planner.nme" in res.output
+    res = cli("bench", "explore", cfg, "--out", tmp_path / "o", "--method", "b: planner.name")
+    assert res.exit_code == 2 and "overrides must be KEY=VALUE" in res.output
+    res = cli("bench", "explore", cfg, "--out", tmp_path / "o", "--method", "a", "--method", "a")
+    assert res.exit_code == 2 and "method labels must be distinct" in res.output
+
+
+def test_ray_executor_gives_the_local_results(tmp_path):
+    """The Ray path (a local Ray instance: Ray 2.60 has no local_mode) matches local processes trial for trial."""
+    pytest.importorskip("ray")
+    from conftest import REPO
+    from sigframe.bench_explore import Method, plan_trials, run_sweep
+
+    cfg = REPO / "examples" / "explore-scene1.yaml"
+    quick = ("run.max_sim_time_s=8", "environment.params.world.pedestrians=2")
+    methods = [Method("ours")]
+    local = run_sweep(plan_trials([cfg], methods, 1, 2, tmp_path / "local", quick), workers=1)
+    ray_results = run_sweep(plan_trials([cfg], methods, 1, 2, tmp_path / "ray", quick), executor="ray")
+    assert [r["status"] for r in ray_results] == ["ok", "ok"]
+    drop = ("wall_time_s", "realtime_factor", "replan_ms_median", "perception_ms_median")
+    for a, b in zip(local, ray_results):
+        assert (a["seed"], a["start"]) == (b["seed"], b["start"])
+        assert {k: v for k, v in a["metrics"].items() if k not in drop} == {k: v for k, v in b["metrics"].items() if k not in drop}
+        assert a["oracle"] == b["oracle"]
+
+
+def _two_shop_truth():
+    from sigframe.truth import ShopTruth, SignTruth, WorldTruth
+
+    def rect(x0, y0, x1, y1):
+        return ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
+
+    shops = (ShopTruth("a", "Alpha", rect(12, 3, 18, 7), ((12, 3), (18, 3)), ("sa",)),
+             ShopTruth("b", "Beta", rect(25, 3, 28, 7), ((25, 3), (25, 7)), ("sb",)),
+             ShopTruth("c", "Gamma", rect(5, 6, 8, 10), ((5, 6), (8, 6)), ("sc",)))
+    signs = (SignTruth("sa", "Alpha", "a", True, (15, 3, 2.5), (0, -1), 2, 0.5, ""),
+             SignTruth("sb", "Beta", "b", True, (25, 5, 2.5), (-1, 0), 2, 0.5, ""),
+             # faces the outer wall 0.2 m away: no viewpoint can be reached
+             SignTruth("sc", "Gamma", "c", True, (6.5, 9.8, 2.5), (0, 1), 2, 0.5, ""))
+    return WorldTruth("two-shops", (rect(0, -5, 30, 10),), (), (), shops, signs)
+
+
+def test_oracle_tour_on_a_known_floor_plan():
+    from sigframe.errors import InputError
+    from sigframe.oracle import oracle_tour
+    from sigframe.types import Pose2D
+
+    truth = _two_shop_truth()
+    tour = oracle_tour(truth, Pose2D(2.0, 0.0, 0.0), {"Alpha", "Beta", "Gamma"}, speed_mps=0.8, view_distance_m=3.0)
+    assert tour.order == ("Alpha", "Beta") and tour.unreachable == ("Gamma",)
+    assert tour.viewpoints["Alpha"] == pytest.approx((15.0, 0.0), abs=0.15)
+    assert tour.viewpoints["Beta"] == pytest.approx((22.0, 5.0), abs=0.15)
+    expected = 13.0 + math.hypot(7.0, 5.0)
+    assert tour.length_m == pytest.approx(expected, rel=0.05)
+    assert tour.time_s == pytest.approx(tour.length_m / 0.8)
+    with pytest.raises(InputError, match="not in the free space"):
+        oracle_tour(truth, Pose2D(15.0, 5.0, 0.0), {"Alpha"})  # inside shop Alpha
+    with pytest.raises(InputError, match="speed must be positive"):
+        oracle_tour(truth, Pose2D(2.0, 0.0, 0.0), {"Alpha"}, speed_mps=0)
+
+
+def test_rerun_recording_of_an_episode(tmp_path, cli):
+    rrchunk = pytest.importorskip("rerun.chunk")
+    from conftest import REPO
+
+    rrd = tmp_path / "ep.rrd"
+    res = cli("run", REPO / "examples" / "explore-scene1.yaml", "--out", tmp_path / "ep", "--quiet",
+              "--set", "run.max_sim_time_s=6", "--rerun", rrd)
+    assert res.exit_code == 0, res.output
+    paths = {str(chunk.entity_path) for chunk in rrchunk.RrdReader(rrd).stream()}
+    for entity in ("/camera/rgb", "/camera/depth", "/map/occupancy", "/map/lidar", "/map/frontiers",
+                   "/map/trajectory", "/map/path"):
+        assert entity in paths, (entity, sorted(paths))
+    res = cli("run", REPO / "examples" / "explore-scene1.yaml", "--out", tmp_path / "ep2", "--rerun", tmp_path / "x.txt")
+    assert res.exit_code == 2 and "must end in .rrd" in res.output
+
+
+def _bare_episode(**run):
+    """An Episode with only what its candidate and subgoal logic reads (no environment built)."""
+    from types import SimpleNamespace
+
+    from sigframe.config import RunSection
+    from sigframe.pipeline import Episode, EpisodeLog
+
+    ep = Episode.__new__(Episode)
+    ep.cfg = SimpleNamespace(run=RunSection(seed=0, max_sim_time_s=10, **run))
+    ep.log = EpisodeLog()
+    ep._passed, ep._near_since = set(), {}
+    return ep
+
+
+def _line_venue():
+    from sigframe.venue.model import Landmark, VenueMap
+    from sigframe.venue.topology import build_topological_graph, plan_route
+
+    venue = VenueMap(tuple(Landmark(f"L{i}", f"shop{i}", (100.0 * i, 0.0)) for i in range(5)), "metric", "test")
+    route = plan_route(build_topological_graph(venue, 150.0), start="L0")
+    return venue, route, {lm.id: np.array(lm.position) for lm in venue.landmarks}
+
+
+def test_candidates_add_what_the_aligned_map_puts_near_the_sign():
+    venue, route, venue_xy = _line_venue()
+    ep = _bare_episode(candidate_radius_m=15.0)
+    # before any alignment: Eq. 1's h-hop neighbours only
+    assert ep._candidates(route.graph, "L0", 1, np.array([40.0, 0.0, 2.0]), venue, venue_xy) == {"shop0", "shop1"}
+    ep.log.alignment = Similarity2D(0.1, 0.0, (0.0, 0.0))  # 100 map units = 10 m
+    # shop3 and shop4 are predicted 8.5 m and 3.6 m from the sign, shop2 18 m
+    assert ep._candidates(route.graph, "L0", 1, np.array([38.0, 3.0, 2.0]), venue, venue_xy) == {
+        "shop0", "shop1", "shop3", "shop4"}
+    assert _bare_episode(candidate_radius_m=None)._candidates(route.graph, "L0", 1, np.array([38.0, 3.0, 2.0]),
+                                                             venue, venue_xy) == {"shop0", "shop1"}
+    assert ep._candidates(route.graph, None, 1, np.array([38.0, 3.0, 2.0]), venue, venue_xy) is None  # all names
+
+
+def test_an_unrecognisable_next_landmark_is_passed_over_then_revisited():
+    venue, route, venue_xy = _line_venue()
+    ep = _bare_episode(subgoal_patience_s=30.0)
+    T = Similarity2D(0.1, 0.0, (0.0, 0.0))
+    found = {"L0", "L1"}
+    at_l2 = Pose2D(20.0, 1.0, 0.0)
+    assert ep._subgoal(route, "L1", found, T, venue_xy, at_l2, 100.0) == pytest.approx([20.0, 0.0])
+    assert ep._subgoal(route, "L1", found, T, venue_xy, at_l2, 125.0) == pytest.approx([20.0, 0.0])
+    # 31 s near where L2 should be, not recognised: on to L3
+    assert ep._subgoal(route, "L1", found, T, venue_xy, at_l2, 131.0) == pytest.approx([20.0, 0.0])
+    assert ep._subgoal(route, "L1", found, T, venue_xy, at_l2, 132.0) == pytest.approx([30.0, 0.0])
+    # once the rest of the route is found, L2 comes back
+    assert ep._subgoal(route, "L4", {"L0", "L1", "L3", "L4"}, T, venue_xy, at_l2, 200.0) == pytest.approx([20.0, 0.0])
+    assert [s[1] for s in ep.log.subgoals] == ["L2", "L3", "L2"]
+
+
+def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
+    from types import SimpleNamespace
+
+    from sigframe.signage import SignageMap, TextInstance
+
+    def inst(k, x, name, score):
+        i = TextInstance(k, np.array([x, 5.0, 2.5]), np.ones(4, np.float32), None, normal=np.array([-1.0, 0.0]))
+        i.note_match(name, score)
+        return i
+
+    found = inst(0, 9.8, "Alpha", 0.9)
+    other_view = inst(1, 9.8, "Alpha", 0.55)  # a weak second view of the found shop, beside it
+    elsewhere = inst(2, 9.8, "Beta", 0.55)  # may be a landmark not found yet
+    ep = _bare_episode()
+    ep.recognizer = SimpleNamespace(params=SimpleNamespace(gamma_recall=0.65))
+    ep.signage = SignageMap()
+    ep.signage.update("Alpha", found, 0.9, 1.0)
+    ep.fusion = SimpleNamespace(instances=[found, other_view, elsewhere])
+    ids = [v.instance_id for v in ep._viewpoints(room_grid(), set(), ep.cfg.run)]
+    assert ids == [2]
+    # the same weak "Alpha" match far from where Alpha was found keeps its viewpoint
+    ep.signage.entries["Alpha"] = dataclasses.replace(ep.signage.entries["Alpha"], centroid=(30.0, 30.0, 2.5))
+    assert [v.instance_id for v in ep._viewpoints(room_grid(), set(), ep.cfg.run)] == [1, 2]
+    assert [v.instance_id for v in ep._viewpoints(room_grid(), {1}, ep.cfg.run)] == [2]  # visited: retired

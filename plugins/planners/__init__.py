@@ -42,8 +42,9 @@ class SignageAwarePlanner(Planner):
     """Venue-map-guided exploration-exploitation (paper IV-C, Eqs. 3-5; Table I defaults).
 
     U_f = lambda mu(p, f) h(f) - eta d(p, f) toward the back-projected next route
-    landmark; before two landmarks are found (no subgoal), h is replaced by the
-    normalised information gain G. U_v = beta s_v - eta d(p, v) for viewpoints.
+    landmark; before two landmarks are found (no subgoal), and within
+    ``near_subgoal_m`` of the subgoal, h is replaced by the normalised
+    information gain G. U_v = beta s_v - eta d(p, v) for viewpoints.
     The candidate of highest utility U (Eq. 5) is the next best pose.
     """
 
@@ -51,11 +52,15 @@ class SignageAwarePlanner(Planner):
 
     class Params(TableIParams):
         beta: float = Field(9.0, ge=0, description="Table I beta: exploration-exploitation balance")
+        near_subgoal_m: float = Field(
+            8.0, ge=0, description="within this of the predicted landmark its direction says little: "
+            "frontiers are scored by information gain there (beyond the paper; 0: Eq. 3 everywhere)")
 
     def frontier_utility(self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None) -> float:
         q = self.params
         fx = np.asarray(f.xy)
-        drive = directional_heuristic(p, fx, subgoal) if subgoal is not None else min(1.0, f.gain / q.gain_norm_m2)
+        directed = subgoal is not None and float(np.linalg.norm(p - subgoal)) > q.near_subgoal_m
+        drive = directional_heuristic(p, fx, subgoal) if directed else min(1.0, f.gain / q.gain_norm_m2)
         return q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * drive - q.eta * float(np.linalg.norm(p - fx))
 
     def viewpoint_utility(self, p: np.ndarray, v: Viewpoint) -> float:
