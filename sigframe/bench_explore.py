@@ -261,7 +261,8 @@ def _progress_figure(results, methods, columns, path: Path) -> None:
         ax.set_xlabel("simulated time (s)")
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("signs covered (mean over trials)")
-    axes[0][-1].legend(fontsize=7, loc="lower right")
+    if axes[0][-1].get_legend_handles_labels()[0]:
+        axes[0][-1].legend(fontsize=7, loc="lower right")
     fig.suptitle("Exploration progress (simulated)", fontsize=11)
     fig.tight_layout()
     fig.savefig(path)

@@ -132,11 +132,11 @@ def test_utilities_match_the_papers_equations():
     assert planner.frontier_utility(p, behind, g) == pytest.approx(5 * 5 * -1.0 - 0.1 * 6)
     # before two landmarks: information gain in place of h, normalised to a 3 m disc
     assert planner.frontier_utility(p, Frontier((4.0, 0.0), 14.15), None) == pytest.approx(5 * 5 * 0.5 - 0.4, abs=1e-3)
-    # within near_subgoal_m (8 m) of the predicted landmark: information gain again, not its direction
-    assert planner.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(
+    # Eq. 3 everywhere by default; with near_subgoal_m, information gain near the predicted landmark
+    assert planner.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(5 * 5 * -1.0 - 0.4)
+    near = build("planner", "signage-aware", near_subgoal_m=8.0)
+    assert near.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(
         5 * 5 * 0.5 - 0.4, abs=1e-3)
-    strict = build("planner", "signage-aware", near_subgoal_m=0)
-    assert strict.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(5 * 5 * -1.0 - 0.4)
     v = Viewpoint(Pose2D(3.0, 4.0, 0.0), 0.8, 1)
     assert planner.viewpoint_utility(p, v) == pytest.approx(9 * 0.8 - 0.1 * 5)
     goal = planner.select(Pose2D(0, 0, 0), [near_along, far_across], [v], g)
@@ -277,10 +277,8 @@ def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
     doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
     assert [t["status"] for t in doc["trials"]] == ["cached"] * 4
     # a trial that crashes is reported and does not stop the sweep
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(cfg.read_text().replace("source: scene1, seed: 0", "source: osm, seed: 0"))
-    res = cli("bench", "explore", bad, "--out", tmp_path / "sweep2", "--starts", "1", "--trials", "2",
-              "--set", "run.max_sim_time_s=5")
+    res = cli("bench", "explore", cfg, "--out", tmp_path / "sweep2", "--starts", "1", "--trials", "2",
+              "--set", "run.max_sim_time_s=5", "--set", "environment.params.world.source=osm")
     assert res.exit_code == 0
     doc = json.loads((tmp_path / "sweep2" / "results.json").read_text())
     assert [t["status"] for t in doc["trials"]] == ["error", "error"]

@@ -53,8 +53,8 @@ class SignageAwarePlanner(Planner):
     class Params(TableIParams):
         beta: float = Field(9.0, ge=0, description="Table I beta: exploration-exploitation balance")
         near_subgoal_m: float = Field(
-            8.0, ge=0, description="within this of the predicted landmark its direction says little: "
-            "frontiers are scored by information gain there (beyond the paper; 0: Eq. 3 everywhere)")
+            0.0, ge=0, description="within this of the predicted landmark, score frontiers by information gain "
+            "instead of its direction (beyond the paper; 0, the default: Eq. 3 everywhere)")
 
     def frontier_utility(self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None) -> float:
         q = self.params
