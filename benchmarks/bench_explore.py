@@ -1,6 +1,9 @@
 """Exploration benchmarks: replanning cycle time on a 100 m x 100 m map, memory over a long episode.
 
-    python benchmarks/bench_explore.py [--cycles 30] [--memory-episode-s 900]
+    python benchmarks/bench_explore.py [--cycles 30] [--memory-episode-s 900] [--memory-config CFG]
+
+The memory episode runs scene2 by default (9 landmarks: it rarely ends before
+the time limit, so the process is sampled over the whole episode).
 
 Medians on this machine (shared and noisy: compare within one run).
 """
@@ -77,36 +80,57 @@ def rss_mb() -> float:
         return int(fh.read().split()[1]) * 4096 / 2**20
 
 
-def bench_memory(episode_s: float) -> dict:
+def bench_memory(episode_s: float, config: Path, trace_python: bool = False) -> dict:
+    """RSS every 60 simulated seconds; with ``trace_python`` also the traced Python heap and what grew in it."""
+    import tracemalloc
+
     from sigframe.config import load_config
     from sigframe.pipeline import Episode
 
-    cfg = load_config(REPO / "examples" / "explore-scene1.yaml", [f"run.max_sim_time_s={episode_s}"])
+    cfg = load_config(config, [f"run.max_sim_time_s={episode_s}"])
     episode = Episode(cfg)
-    samples = []
+    samples, snapshots = [], {}
+    if trace_python:
+        tracemalloc.start(1)
 
     def progress(t, found, total):
         if int(t) % 60 == 0:
-            samples.append((round(t), round(rss_mb(), 1)))
+            row = [round(t), round(rss_mb(), 1)]
+            if trace_python:
+                row.append(round(tracemalloc.get_traced_memory()[0] / 2**20, 1))
+                if t >= 120 and "warm" not in snapshots:
+                    snapshots["warm"] = tracemalloc.take_snapshot()
+            samples.append(tuple(row))
 
     try:
         metrics = episode.run(progress)
     finally:
         episode.close()
-    after_warmup = [m for t, m in samples if t >= 120]
-    return {"rss_mb_by_sim_s": samples, "growth_mb_after_120s": round(after_warmup[-1] - after_warmup[0], 1) if len(after_warmup) > 1 else None,
-            "sim_time_s": metrics["sim_time_s"], "stop_reason": metrics["stop_reason"]}
+    after_warmup = [row for row in samples if row[0] >= 120]
+    out = {"columns": ["sim_s", "rss_mb"] + (["python_heap_mb"] if trace_python else []),
+           "samples": samples,
+           "rss_growth_mb_after_120s": round(after_warmup[-1][1] - after_warmup[0][1], 1) if len(after_warmup) > 1 else None,
+           "sim_time_s": metrics["sim_time_s"], "stop_reason": metrics["stop_reason"]}
+    if trace_python and "warm" in snapshots:
+        out["python_heap_growth_mb_after_120s"] = round(after_warmup[-1][2] - after_warmup[0][2], 1)
+        grew = tracemalloc.take_snapshot().compare_to(snapshots["warm"], "lineno")[:8]
+        out["python_heap_top_growth"] = [f"{d.traceback[0].filename}:{d.traceback[0].lineno} {d.size_diff / 2**20:+.2f} MB"
+                                         for d in grew]
+        tracemalloc.stop()
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycles", type=int, default=30)
     ap.add_argument("--memory-episode-s", type=float, default=900.0)
+    ap.add_argument("--memory-config", type=Path, default=REPO / "examples" / "explore-scene2.yaml")
+    ap.add_argument("--trace-python", action="store_true", help="also trace the Python heap (slower)")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     results = {"replan": bench_replan(args.cycles)}
     if args.memory_episode_s > 0:
-        results["memory"] = bench_memory(args.memory_episode_s)
+        results["memory"] = bench_memory(args.memory_episode_s, args.memory_config, args.trace_python)
     print(json.dumps(results, indent=2, ensure_ascii=False))
     if args.json:
         args.json.write_text(json.dumps(results, indent=2, ensure_ascii=False))
