@@ -208,8 +208,8 @@ def write_report(results: list[dict[str, Any]], out: Path, title: str = "Explora
             cells += [f"{_mean_std([x['signs_recognized'] for x in ok])} / {total}",
                       _mean_std([x["time_per_sign_s"] for x in ok if x["time_per_sign_s"] is not None])]
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
-    lines += ["", "Time to the last recognised sign, as a ratio to the oracle tour (known map, one viewpoint per sign, "
-              "0.8 m/s); in brackets: trials that found every sign / trials", "",
+    lines += ["", "Time to the last sign of the trials that recognised every sign, as a ratio to the oracle tour "
+              "(known map, one viewpoint per sign, the robot's top speed); in brackets: such trials / trials", "",
               "| method | " + " | ".join(f"{v} start {k}" for v, k in columns) + " |", "|---|" + "---|" * len(columns)]
     oracle_row = []
     for v, k in columns:
@@ -220,10 +220,10 @@ def write_report(results: list[dict[str, Any]], out: Path, title: str = "Explora
         cells = []
         for v, k in columns:
             trials = cell_trials(m, v, k)
-            ratios = [last_sign_time(r["metrics"]) / r["oracle"]["time_s"] for r in trials
-                      if r.get("oracle") and r["oracle"]["time_s"] > 0 and last_sign_time(r["metrics"]) is not None]
-            complete = sum(1 for r in trials if r["metrics"]["signs_recognized"] == r["metrics"]["signs_total"])
-            cells.append(f"{_mean_std(ratios)} [{complete}/{len(trials)}]")
+            complete = [r for r in trials if r["metrics"]["signs_recognized"] == r["metrics"]["signs_total"]]
+            ratios = [last_sign_time(r["metrics"]) / r["oracle"]["time_s"] for r in complete
+                      if r.get("oracle") and r["oracle"]["time_s"] > 0]
+            cells.append(f"{_mean_std(ratios)} [{len(complete)}/{len(trials)}]")
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
     failed = [r for r in results if r["status"] == "error"]
     if failed:
@@ -277,19 +277,30 @@ def _trajectory_figure(results, methods, columns, path: Path) -> None:
     import matplotlib.image as mpimg
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(columns), len(methods), figsize=(6.5 * len(methods), 5.0 * len(columns)),
-                             dpi=100, squeeze=False)
+    images: dict[tuple, Any] = {}
+    for venue, start in columns:
+        for m in methods:
+            first = next((r for r in results if r["method"] == m and r["venue"] == venue and r["start"] == start
+                          and "metrics" in r and (Path(r["out"]) / "trajectory.png").exists()), None)
+            if first is not None:
+                images[(venue, start, m)] = (first["seed"], mpimg.imread(Path(first["out"]) / "trajectory.png"))
+    panel_w = 6.5
+    heights = []  # each row as tall as its pictures' aspect asks, plus a title line
+    for venue, start in columns:
+        shapes = [img.shape for (v, k, _), (_, img) in images.items() if (v, k) == (venue, start)]
+        heights.append(panel_w * (shapes[0][0] / shapes[0][1] if shapes else 0.5) + 0.4)
+    fig, axes = plt.subplots(len(columns), len(methods), figsize=(panel_w * len(methods), sum(heights)), dpi=100,
+                             squeeze=False, gridspec_kw={"height_ratios": heights})
     for i, (venue, start) in enumerate(columns):
         for j, m in enumerate(methods):
             ax = axes[i][j]
             ax.axis("off")
-            first = next((r for r in results if r["method"] == m and r["venue"] == venue and r["start"] == start
-                          and "metrics" in r and (Path(r["out"]) / "trajectory.png").exists()), None)
-            if first is None:
+            if (venue, start, m) not in images:
                 ax.text(0.5, 0.5, "no finished trial", ha="center", va="center")
                 continue
-            ax.imshow(mpimg.imread(Path(first["out"]) / "trajectory.png"))
-            ax.set_title(f"{m} | {venue}, start {start}, seed {first['seed']}", fontsize=10)
+            seed, img = images[(venue, start, m)]
+            ax.imshow(img)
+            ax.set_title(f"{m} | {venue}, start {start}, seed {seed}", fontsize=10)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
