@@ -41,7 +41,7 @@ class OracleTour:
 
 
 def free_space(truth: WorldTruth, resolution: float, robot_radius: float):
-    """Traversable cells of the true floor plan: walkable minus holes, shops and walls, eroded by the robot.
+    """Traversable cells of the true floor plan: walkable minus holes, shops and walls, eroded by ``robot_radius``.
 
     Returns the boolean grid (rows = y) and its origin (x0, y0) in metres.
     """
@@ -126,3 +126,21 @@ def oracle_tour(truth: WorldTruth, start: Pose2D, names, speed_mps: float = 0.8,
     route = plan_route(graph, start="__start__")
     return OracleTour(tuple(k for k in route.order if k != "__start__"), route.length, speed_mps, viewpoints,
                       tuple(sorted(unreachable)))
+
+
+def explored_fraction(truth: WorldTruth, grid) -> float:
+    """Share of the true walkable floor (shops and walls excluded) that the occupancy grid knows as free."""
+    from .mapping import FREE
+
+    res = grid.resolution
+    ok, (x0, y0) = free_space(truth, res, 0.0)
+    rows, cols = np.nonzero(ok)
+    if not len(rows):
+        return 0.0
+    xy = np.stack([x0 + (cols + 0.5) * res, y0 + (rows + 0.5) * res], axis=1)
+    cells = grid.to_cell(xy)
+    inside = grid.inside(cells)
+    state = grid.state()
+    known = np.zeros(len(xy), bool)
+    known[inside] = state[cells[inside, 0], cells[inside, 1]] == FREE
+    return float(known.mean())

@@ -22,6 +22,7 @@ import numpy as np
 from .alignment import Similarity2D, venue_to_right_handed
 from .config import PipelineConfig
 from .errors import ConfigError
+from .oracle import explored_fraction
 from .registry import Kind
 from .signage import SignageMap, candidate_names
 from .types import Goal, PathCommand, Pose2D, VelocityCommand, Viewpoint
@@ -343,6 +344,7 @@ class Episode:
             "wall_time_s": round(wall, 2),
             "realtime_factor": round(t / wall, 2) if wall > 0 else None,
             "path_length_m": round(path_length, 2),
+            "explored_fraction": round(explored_fraction(self.env.truth(), self.mapper.grid), 3),
             "stop_reason": stop_reason,
             "recognized": correct,
             "wrong": sorted(wrong),

@@ -445,3 +445,17 @@ def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
     ep.signage.entries["Alpha"] = dataclasses.replace(ep.signage.entries["Alpha"], centroid=(30.0, 30.0, 2.5))
     assert [v.instance_id for v in ep._viewpoints(room_grid(), set(), ep.cfg.run)] == [1, 2]
     assert [v.instance_id for v in ep._viewpoints(room_grid(), {1}, ep.cfg.run)] == [2]  # visited: retired
+
+
+def test_explored_fraction_counts_known_free_floor():
+    from sigframe.mapping import FREE
+    from sigframe.oracle import explored_fraction
+
+    truth = _two_shop_truth()
+    grid = OccupancyGrid.empty((-1.0, -6.0, 31.0, 11.0), 0.1)
+    assert explored_fraction(truth, grid) == 0.0
+    grid.log_odds[:, : grid.to_cell(np.array([15.0, 0.0]))[0, 1]] = -2.0  # everything west of x = 15 seen free
+    assert grid.state_at((5.0, 0.0)) == FREE
+    # walkable floor west of x = 15 (less Gamma, 3 x 4 m, and the west half of Alpha, 3 x 4 m) over all of it (less 48 m^2 of shops)
+    expected = (15 * 15 - 12 - 12) / (30 * 15 - 24 - 12 - 12)
+    assert explored_fraction(truth, grid) == pytest.approx(expected, abs=0.02)
