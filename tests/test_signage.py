@@ -235,3 +235,13 @@ def test_bench_recall_corrupt_image(tmp_path):
                         Path(__file__).resolve().parents[1] / "examples" / "recall" / "ocr-edit.yaml", "--out", tmp_path / "o")
     assert proc.returncode == 2 and "bad.png: cannot decode dataset image" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_fusion_keeps_small_crops_whatever_the_sign_size():
+    from sigframe_plugins.fusion import CROP_MAX_SIDE, thumbnail
+
+    big = np.zeros((300, 1200, 3), np.uint8)
+    small = thumbnail(big)
+    assert small.shape == (CROP_MAX_SIDE // 4, CROP_MAX_SIDE, 3)
+    tiny = np.zeros((20, 90, 3), np.uint8)
+    assert thumbnail(tiny) is tiny and thumbnail(None) is None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 from typing import ClassVar, Sequence
 
+import cv2
 import numpy as np
 from pydantic import Field
 
@@ -13,6 +14,8 @@ from sigframe.components import Fusion
 from sigframe.registry import Params
 from sigframe.signage import TextInstance
 from sigframe.types import Observation, TextRegion
+
+CROP_MAX_SIDE = 256
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +50,17 @@ def _instance(k: int, region: TextRegion, centre: np.ndarray, obs: Observation) 
     n = -d / (np.linalg.norm(d) or 1.0)  # from the sign back towards where it was read
     return TextInstance(k, centre, region.feature.astype(np.float32).copy(),
                         None if region.char_probs is None else region.char_probs.astype(np.float32).copy(),
-                        1, [(region.text, region.score)], n, obs.t, obs.t, region.area, region.crop)
+                        1, [(region.text, region.score)], n, obs.t, obs.t, region.area, thumbnail(region.crop))
+
+
+def thumbnail(crop: np.ndarray | None, max_side: int = CROP_MAX_SIDE) -> np.ndarray | None:
+    """A copy of a text crop no longer than ``max_side`` px: the bank keeps one per instance for
+    image-level recognizers (CLIP takes 224 px), so its memory must not scale with sign size."""
+    if crop is None or max(crop.shape[:2]) <= max_side:
+        return crop
+    scale = max_side / max(crop.shape[:2])
+    size = (max(1, round(crop.shape[1] * scale)), max(1, round(crop.shape[0] * scale)))
+    return cv2.resize(crop, size, interpolation=cv2.INTER_AREA)
 
 
 class Ovir3dFusion(Fusion):
