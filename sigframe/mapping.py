@@ -89,3 +89,15 @@ class OccupancyGrid:
         rs, cs = window
         origin = (self.origin[0] + cs.start * self.resolution, self.origin[1] + rs.start * self.resolution)
         return OccupancyGrid(origin, self.resolution, self.log_odds[rs, cs], self.free_below, self.occupied_above)
+
+
+def nearest_true_cell(mask: np.ndarray, cell, radius_cells: int) -> np.ndarray | None:
+    """The ``mask`` cell nearest to ``cell`` (row, col) within ``radius_cells``; None if there is none."""
+    r, c = int(cell[0]), int(cell[1])
+    r0, r1 = max(0, r - radius_cells), min(mask.shape[0], r + radius_cells + 1)
+    c0, c1 = max(0, c - radius_cells), min(mask.shape[1], c + radius_cells + 1)
+    ys, xs = np.nonzero(mask[r0:r1, c0:c1])
+    if not len(ys):
+        return None
+    k = int(np.argmin((ys + r0 - r) ** 2 + (xs + c0 - c) ** 2))
+    return np.array([ys[k] + r0, xs[k] + c0])

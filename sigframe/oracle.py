@@ -17,6 +17,7 @@ import networkx as nx
 import numpy as np
 
 from .errors import InputError
+from .mapping import FREE, nearest_true_cell
 from .truth import WorldTruth
 from .types import Pose2D
 from .venue.topology import plan_route
@@ -82,14 +83,8 @@ def oracle_tour(truth: WorldTruth, start: Pose2D, names, speed_mps: float = 0.8,
         return int(round((y - y0) / resolution)), int(round((x - x0) / resolution))
 
     def snap(x, y, radius_m=1.0):
-        r, c = to_cell(x, y)
-        k = int(radius_m / resolution)
-        win = ok[max(0, r - k): r + k + 1, max(0, c - k): c + k + 1]
-        ys, xs = np.nonzero(win)
-        if not len(ys):
-            return None
-        j = int(np.argmin((ys + max(0, r - k) - r) ** 2 + (xs + max(0, c - k) - c) ** 2))
-        return int(ys[j] + max(0, r - k)), int(xs[j] + max(0, c - k))
+        cell = nearest_true_cell(ok, to_cell(x, y), int(radius_m / resolution))
+        return None if cell is None else (int(cell[0]), int(cell[1]))
 
     start_cell = snap(start.x, start.y)
     if start_cell is None:
@@ -119,8 +114,8 @@ def oracle_tour(truth: WorldTruth, start: Pose2D, names, speed_mps: float = 0.8,
     graph = nx.Graph()
     for k in keys:
         graph.add_node(k, name=k)
-    for i, a in enumerate(keys):
-        costs, _ = mcp.find_costs([nodes[a]])
+    for i, a in enumerate(keys[:-1]):
+        costs = reach if a == "__start__" else mcp.find_costs([nodes[a]])[0]
         for b in keys[i + 1:]:
             graph.add_edge(a, b, weight=float(costs[nodes[b]]) * resolution)
     route = plan_route(graph, start="__start__")
@@ -130,8 +125,6 @@ def oracle_tour(truth: WorldTruth, start: Pose2D, names, speed_mps: float = 0.8,
 
 def explored_fraction(truth: WorldTruth, grid) -> float:
     """Share of the true walkable floor (shops and walls excluded) that the occupancy grid knows as free."""
-    from .mapping import FREE
-
     res = grid.resolution
     ok, (x0, y0) = free_space(truth, res, 0.0)
     rows, cols = np.nonzero(ok)

@@ -11,22 +11,10 @@ from pydantic import Field
 
 from sigframe import hookimpl
 from sigframe.components import PathPlanner
-from sigframe.mapping import OccupancyGrid
+from sigframe.mapping import OccupancyGrid, nearest_true_cell
 from sigframe.registry import Params
 
 log = logging.getLogger(__name__)
-
-
-def _snap(ok: np.ndarray, cell: np.ndarray, radius_cells: int) -> np.ndarray | None:
-    """The traversable cell nearest to ``cell`` within ``radius_cells``; None if there is none."""
-    r, c = int(cell[0]), int(cell[1])
-    r0, r1 = max(0, r - radius_cells), min(ok.shape[0], r + radius_cells + 1)
-    c0, c1 = max(0, c - radius_cells), min(ok.shape[1], c + radius_cells + 1)
-    ys, xs = np.nonzero(ok[r0:r1, c0:c1])
-    if not len(ys):
-        return None
-    k = int(np.argmin((ys + r0 - r) ** 2 + (xs + c0 - c) ** 2))
-    return np.array([ys[k] + r0, xs[k] + c0])
 
 
 def _prepare(grid: OccupancyGrid, start, goal, robot_radius, allow_unknown, snap_m):
@@ -34,8 +22,8 @@ def _prepare(grid: OccupancyGrid, start, goal, robot_radius, allow_unknown, snap
     sub = grid.crop(window)
     ok = sub.traversable(robot_radius, allow_unknown=allow_unknown)
     k = int(snap_m / grid.resolution)
-    s = _snap(ok, sub.to_cell(np.array(start))[0], k)
-    g = _snap(ok, sub.to_cell(np.array(goal))[0], k)
+    s = nearest_true_cell(ok, sub.to_cell(np.array(start))[0], k)
+    g = nearest_true_cell(ok, sub.to_cell(np.array(goal))[0], k)
     return sub, ok, s, g
 
 
