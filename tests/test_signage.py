@@ -65,6 +65,41 @@ def test_frame_with_no_text_and_bad_images(spotter):
         spotter.spot(np.zeros((10, 10), np.uint8))
 
 
+def test_int8_detector_reads_the_simulated_signs_as_fp32_does(spotter, scene2, tmp_path, monkeypatch):
+    monkeypatch.setenv("SIGFRAME_CACHE", str(tmp_path))
+    int8 = build("spotter", "ppocr", det_precision="int8")
+    assert int8._det_model.parent == tmp_path / "models" and int8._det_model.exists()
+    assert int8.feature_key != spotter.feature_key  # priors of the two are cached apart
+    same = total = 0
+    for sign in scene2.truth().landmark_signs:
+        for distance in (4.0, 8.0):
+            try:
+                obs = scene2.set_pose(sign.viewing_pose(distance))
+            except InputError:  # that spot is inside a wall or a shop
+                continue
+            fp32_texts = {r.text for r in spotter.spot(obs.rgb)}
+            if sign.text not in fp32_texts:
+                continue
+            total += 1
+            same += sign.text in {r.text for r in int8.spot(obs.rgb)}
+    assert total >= 8 and same >= total - 1, (same, total)
+    built = int8._det_model.stat().st_mtime_ns
+    assert build("spotter", "ppocr", det_precision="int8")._det_model.stat().st_mtime_ns == built  # cached
+
+
+def test_int8_calibration_folder_errors(tmp_path, monkeypatch):
+    monkeypatch.setenv("SIGFRAME_CACHE", str(tmp_path / "cache"))
+    with pytest.raises(InputError, match="det_calibration_dir: .* is not a folder"):
+        build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "missing"))
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(InputError, match="has no images"):
+        build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "empty"))
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "frame.png").write_bytes(b"not a png")
+    with pytest.raises(InputError, match="frame.png: cannot decode calibration image"):
+        build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "bad"))
+
+
 def test_retrieval_ranks_the_right_name_first_on_rendered_signs(spotter, scene2):
     names = sorted(s.name for s in scene2.truth().shops)
     rec = build("recognizer", "retrieval", use_cache=False)

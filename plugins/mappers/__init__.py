@@ -60,7 +60,7 @@ class LogOddsMapper(Mapper):
             half = p.extent_m / 2
             x, y = T[0, 3], T[1, 3]
             self._grid = OccupancyGrid.empty((x - half, y - half, x + half, y + half), p.resolution)
-            self._prev_hits = np.zeros(self._grid.shape, bool)
+            self._prev_hits = np.zeros((0, 2), np.int64)  # cells the previous scan hit
         if obs.lidar_points is None or not len(obs.lidar_points):
             return  # a dropout: nothing to integrate
         pts = obs.lidar_points.astype(np.float64)
@@ -87,24 +87,33 @@ class LogOddsMapper(Mapper):
         keep = S < carve[:, None]
         fx = origin[0] + (S * np.cos(A))[keep]
         fy = origin[1] + (S * np.sin(A))[keep]
+        # work in the window the scan can reach (the grid is up to 260 m square: whole-grid
+        # masks cost more than the scan itself)
+        reach_cells = int(math.ceil(p.max_range_m / p.resolution)) + 2
+        oc = grid.to_cell(origin[None, :2])[0]
+        r0, c0 = max(0, oc[0] - reach_cells), max(0, oc[1] - reach_cells)
+        r1, c1 = min(grid.shape[0], oc[0] + reach_cells + 1), min(grid.shape[1], oc[1] + reach_cells + 1)
         hit_cells = grid.to_cell(world[obstacle, :2])
-        hit_cells = hit_cells[grid.inside(hit_cells)]
-        hits = np.zeros(grid.shape, bool)
+        hit_cells = hit_cells[grid.inside(hit_cells)] - (r0, c0)
+        hits = np.zeros((r1 - r0, c1 - c0), bool)
         hits[hit_cells[:, 0], hit_cells[:, 1]] = True
         free_cells = grid.to_cell(np.stack([fx, fy], axis=1))
-        free_cells = free_cells[grid.inside(free_cells)]
+        free_cells = free_cells[grid.inside(free_cells)] - (r0, c0)
         free_cells = free_cells[~hits[free_cells[:, 0], free_cells[:, 1]]]  # a cell hit now is not free
-        self._update(free_cells, p.l_free)
+        self._update(free_cells + (r0, c0), p.l_free)
         if p.temporal_consistency:
             import cv2
 
-            seen_before = cv2.dilate(self._prev_hits.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+            before = np.zeros_like(hits)
+            prev = self._prev_hits - (r0, c0)
+            prev = prev[(prev[:, 0] >= 0) & (prev[:, 0] < hits.shape[0]) & (prev[:, 1] >= 0) & (prev[:, 1] < hits.shape[1])]
+            before[prev[:, 0], prev[:, 1]] = True
+            seen_before = cv2.dilate(before.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
             static = hits & seen_before
             self.dynamic_points_removed += int(hits.sum() - static.sum())
-            self._prev_hits = hits
+            self._prev_hits = np.argwhere(hits) + (r0, c0)
             hits = static
-        rows, cols = np.nonzero(hits)
-        self._update(np.stack([rows, cols], axis=1), p.l_occ)
+        self._update(np.argwhere(hits) + (r0, c0), p.l_occ)
 
     def _update(self, cells: np.ndarray, value: float) -> None:
         grid = self._grid

@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 import math
 from pathlib import Path
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import cv2
 import numpy as np
@@ -21,18 +21,23 @@ FEATURE_TENSOR = "p2o.pd_op.transpose.8.0"  # sequence features before the CTC h
 REC_HEIGHT = 48
 
 
-@functools.lru_cache(maxsize=2)
-def _sessions(threads: int):
+def _models() -> Path:
+    import rapidocr
+
+    return Path(rapidocr.__file__).parent / "models"
+
+
+@functools.lru_cache(maxsize=4)
+def _sessions(threads: int, det_model: Path):
     """PP-OCRv6 det and rec sessions; rec gets the feature tensor as an extra output."""
     import onnx
     import onnxruntime as ort
-    import rapidocr
 
-    models = Path(rapidocr.__file__).parent / "models"
+    models = _models()
     so = ort.SessionOptions()
     so.intra_op_num_threads = threads
     so.inter_op_num_threads = 1
-    det = ort.InferenceSession(str(models / "PP-OCRv6_det_small.onnx"), so, providers=["CPUExecutionProvider"])
+    det = ort.InferenceSession(str(det_model), so, providers=["CPUExecutionProvider"])
     rec_model = onnx.load(str(models / "PP-OCRv6_rec_small.onnx"))
     rec_model.graph.output.append(onnx.helper.make_tensor_value_info(FEATURE_TENSOR, onnx.TensorProto.FLOAT, None))
     chars = next(p.value for p in rec_model.metadata_props if p.key == "character").splitlines()
@@ -47,7 +52,10 @@ class PPOCRSpotter(Spotter):
     region's feature e is its sequence features before the CTC head, averaged
     over the text's time steps and L2-normalised; ``char_probs`` is the
     time-averaged CTC posterior without blanks. Detection runs with
-    ``limit_type=max`` (no upscaling of small frames: several times faster).
+    ``limit_type=max`` (no upscaling of small frames: several times faster);
+    ``det_precision: int8`` runs a statically quantised detector (``int8.py``),
+    about 3x faster on a CPU with the same recognitions on the simulated frames
+    of the README.
     """
 
     name: ClassVar[str] = "ppocr"
@@ -62,6 +70,10 @@ class PPOCRSpotter(Spotter):
         max_regions: int = Field(48, ge=1, description="largest regions kept per frame")
         rec_batch: int = Field(8, ge=1)
         threads: int = Field(2, ge=1, description="onnxruntime intra-op threads")
+        det_precision: Literal["fp32", "int8"] = Field(
+            "fp32", description="int8: the detector quantised after training (cached; calibration below)")
+        det_calibration_dir: str | None = Field(
+            None, description="int8 calibration images (your camera's frames); none: synthetic text images")
 
     def __init__(self, params=None) -> None:
         super().__init__(params)
@@ -71,13 +83,30 @@ class PPOCRSpotter(Spotter):
         self._pre = DetPreProcess(p.det_limit_side_len, p.det_limit_type, [0.5, 0.5, 0.5], [0.5, 0.5, 0.5])
         self._post = DBPostProcess(thresh=p.det_thresh, box_thresh=p.det_box_thresh, max_candidates=1000,
                                    unclip_ratio=p.unclip_ratio, use_dilation=True, score_mode="fast")
-        self._det, self._rec, self._chars = _sessions(p.threads)
+        self._det_model = self._detector_model()
+        self._det, self._rec, self._chars = _sessions(p.threads, self._det_model)
+
+    def _detector_model(self) -> Path:
+        from .int8 import calibration_files, digest, quantized_detector, read_calibration_images, synthetic_calibration_images
+
+        p = self.params
+        source = _models() / "PP-OCRv6_det_small.onnx"
+        if p.det_precision == "fp32":
+            return source
+        if p.det_calibration_dir is None:
+            calibration, calibration_id = synthetic_calibration_images, "synthetic/32/0"
+        else:
+            files = calibration_files(p.det_calibration_dir)
+            calibration_id = "folder/" + digest(*(f.read_bytes() for f in files))
+            calibration = functools.partial(read_calibration_images, files)
+        return quantized_detector(source, calibration, calibration_id, lambda rgb: self._pre(_as_bgr(rgb)))
 
     @property
     def feature_key(self) -> str:
         p = self.params
+        det = "" if p.det_precision == "fp32" else f"/{self._det_model.stem}"
         return (f"ppocr-v6-small/transpose8-mean/v1/{p.det_limit_type}{p.det_limit_side_len}/"
-                f"{p.det_thresh}/{p.det_box_thresh}/{p.unclip_ratio}/{p.min_height_px}")
+                f"{p.det_thresh}/{p.det_box_thresh}/{p.unclip_ratio}/{p.min_height_px}{det}")
 
     def detect(self, rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Quadrilaterals (N, 4, 2) and their detection scores."""
