@@ -21,6 +21,9 @@ class OccupancyGrid:
     log_odds: np.ndarray  # (rows, cols) float32
     free_below: float = -0.4
     occupied_above: float = 0.85
+    # rows [r0, r1) x cols [c0, c1) holding every known cell, kept by a writer that calls
+    # note_written (the mapper); None: known_window scans the grid
+    known_box: tuple[int, int, int, int] | None = None
 
     @classmethod
     def empty(cls, bounds: tuple[float, float, float, float], resolution: float) -> OccupancyGrid:
@@ -73,15 +76,29 @@ class OccupancyGrid:
         ok = dist >= robot_radius
         return ok & ((s == FREE) | (allow_unknown & (s == UNKNOWN)))
 
+    def note_written(self, cells: np.ndarray) -> None:
+        """Grow ``known_box`` over (N, 2) cells just written, so known_window need not scan the grid."""
+        if not len(cells):
+            return
+        lo, hi = cells.min(axis=0), cells.max(axis=0) + 1
+        if self.known_box is not None:
+            r0, r1, c0, c1 = self.known_box
+            lo, hi = np.minimum(lo, (r0, c0)), np.maximum(hi, (r1, c1))
+        self.known_box = (int(lo[0]), int(hi[0]), int(lo[1]), int(hi[1]))
+
     def known_window(self, margin_cells: int = 10) -> tuple[slice, slice]:
         """Row and column slices around every known cell: work there, not on the whole grid."""
-        known = np.abs(self.log_odds) > 1e-6
-        rows = np.flatnonzero(known.any(axis=1))
-        cols = np.flatnonzero(known.any(axis=0))
-        if not len(rows):
-            return slice(0, 0), slice(0, 0)
-        r0, r1 = max(0, rows[0] - margin_cells), min(self.shape[0], rows[-1] + margin_cells + 1)
-        c0, c1 = max(0, cols[0] - margin_cells), min(self.shape[1], cols[-1] + margin_cells + 1)
+        if self.known_box is not None:
+            r0, r1, c0, c1 = self.known_box
+        else:
+            known = np.abs(self.log_odds) > 1e-6
+            rows = np.flatnonzero(known.any(axis=1))
+            cols = np.flatnonzero(known.any(axis=0))
+            if not len(rows):
+                return slice(0, 0), slice(0, 0)
+            r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+        r0, r1 = max(0, r0 - margin_cells), min(self.shape[0], r1 + margin_cells)
+        c0, c1 = max(0, c0 - margin_cells), min(self.shape[1], c1 + margin_cells)
         return slice(r0, r1), slice(c0, c1)
 
     def crop(self, window: tuple[slice, slice]) -> OccupancyGrid:

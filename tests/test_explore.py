@@ -75,6 +75,10 @@ def test_mapper_builds_free_and_occupied_and_drops_moving_points():
     assert g.state_at((2.0, 2.0)) == FREE
     assert all(g.state_at((1.5 + 0.8 * k, 0.0)) != OCCUPIED for k in range(4))  # the person left no trace
     assert mapper.dynamic_points_removed > 0
+    # the box the mapper keeps gives the window a scan of the whole grid gives
+    kept = g.known_window()
+    g.known_box = None
+    assert g.known_window() == kept and kept[0].stop - kept[0].start < g.shape[0]
 
 
 def test_viewpoint_placement():

@@ -123,6 +123,7 @@ class LogOddsMapper(Mapper):
         flat = np.unique(cells[:, 0] * grid.shape[1] + cells[:, 1])
         lo = grid.log_odds.reshape(-1)
         lo[flat] = np.clip(lo[flat] + value, self.params.l_min, self.params.l_max)
+        grid.note_written(cells)
 
 
 @hookimpl
