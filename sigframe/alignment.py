@@ -38,6 +38,31 @@ class Similarity2D:
         return cls(scale, theta, (float(t[0]), float(t[1])))
 
 
+def prediction_std(map_xy: np.ndarray, query_xy: np.ndarray, sigma_m: float) -> np.ndarray:
+    """Standard deviation (m, per axis) of where a similarity fitted to landmarks at ``map_xy``
+    puts each ``query_xy``, when each landmark's world position is off by ``sigma_m`` (isotropic).
+
+    The similarity is linear in (a, b, tx, ty) = (s cos, s sin, t): the least-squares
+    covariance sigma^2 (A^T A)^-1, propagated to the query. It grows with the query's
+    distance from the landmarks over their spread: two landmarks 8 m apart put one
+    40 m away to within about 7 sigma. Infinite when fewer than two distinct landmarks.
+    """
+    m = np.atleast_2d(np.asarray(map_xy, float))
+    q = np.atleast_2d(np.asarray(query_xy, float))
+    A = np.zeros((2 * len(m), 4))
+    A[0::2] = np.column_stack([m[:, 0], -m[:, 1], np.ones(len(m)), np.zeros(len(m))])
+    A[1::2] = np.column_stack([m[:, 1], m[:, 0], np.zeros(len(m)), np.ones(len(m))])
+    normal = A.T @ A
+    if len(m) < 2 or np.linalg.matrix_rank(normal) < 4:
+        return np.full(len(q), np.inf)
+    cov = sigma_m**2 * np.linalg.inv(normal)
+    out = np.empty(len(q))
+    for k, (x, y) in enumerate(q):
+        J = np.array([[x, -y, 1.0, 0.0], [y, x, 0.0, 1.0]])
+        out[k] = math.sqrt(max(0.0, float(np.trace(J @ cov @ J.T))) / 2.0)
+    return out
+
+
 def venue_to_right_handed(xy: np.ndarray, frame: str) -> np.ndarray:
     """Image maps have y down: flip it so a rotation, not a reflection, maps them to the world."""
     xy = np.atleast_2d(np.asarray(xy, dtype=float)).copy()

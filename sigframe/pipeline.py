@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .alignment import Similarity2D, venue_to_right_handed
+from .alignment import Similarity2D, prediction_std, venue_to_right_handed
 from .config import PipelineConfig
 from .errors import ConfigError
 from .oracle import explored_fraction
@@ -282,8 +282,12 @@ class Episode:
         A landmark the robot has stood near for ``run.subgoal_patience_s`` without
         recognising it (sign hidden or unreadable) is passed over, so one miss
         cannot hold the robot in place; passed ones come back when the rest are found.
+        None as well while the found landmarks pin g down too loosely
+        (``run.subgoal_max_std_m``): close first landmarks send a far g tens of
+        metres astray, and the planner explores by information gain meanwhile.
         """
-        patience = self.cfg.run.subgoal_patience_s
+        run = self.cfg.run
+        patience = run.subgoal_patience_s
         nxt = route.next_after(last_id, found | self._passed) if last_id else None
         if nxt is None and self._passed - found:
             self._passed.clear()
@@ -299,6 +303,10 @@ class Episode:
                 log.info("t=%.1f passing over landmark %s: not recognised near its predicted place", t, nxt)
                 self._passed.add(nxt)
                 self._near_since.pop(nxt)
+        if run.subgoal_max_std_m is not None:
+            std = prediction_std([venue_xy[i] for i in found], venue_xy[nxt], max(run.landmark_sigma_m, T.rms))[0]
+            if std > run.subgoal_max_std_m:
+                return None
         return g
 
     def _candidates(self, graph, last_id, h, centroid, venue, venue_xy) -> set[str] | None:

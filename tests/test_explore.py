@@ -411,7 +411,7 @@ def test_candidates_add_what_the_aligned_map_puts_near_the_sign():
 
 def test_an_unrecognisable_next_landmark_is_passed_over_then_revisited():
     venue, route, venue_xy = _line_venue()
-    ep = _bare_episode(subgoal_patience_s=30.0)
+    ep = _bare_episode(subgoal_patience_s=30.0, subgoal_max_std_m=None)
     T = Similarity2D(0.1, 0.0, (0.0, 0.0))
     found = {"L0", "L1"}
     at_l2 = Pose2D(20.0, 1.0, 0.0)
@@ -423,6 +423,41 @@ def test_an_unrecognisable_next_landmark_is_passed_over_then_revisited():
     # once the rest of the route is found, L2 comes back
     assert ep._subgoal(route, "L4", {"L0", "L1", "L3", "L4"}, T, venue_xy, at_l2, 200.0) == pytest.approx([20.0, 0.0])
     assert [s[1] for s in ep.log.subgoals] == ["L2", "L3", "L2"]
+
+
+def test_prediction_std_matches_monte_carlo_and_grows_with_distance_over_spread():
+    from sigframe.alignment import prediction_std
+
+    rng = np.random.default_rng(1)
+    true = Similarity2D(0.1, 0.4, (5.0, -3.0))
+    landmarks = np.array([[0.0, 0.0], [80.0, 0.0]])  # 8 m apart in the world
+    query = np.array([[40.0, 400.0]])  # 40 m off their line
+    sigma = 2.0
+    hits = []
+    for _ in range(4000):
+        T = Similarity2D.from_two(landmarks, true.apply(landmarks) + rng.normal(0, sigma, (2, 2)))
+        hits.append(T.apply(query)[0])
+    spread = np.sqrt(np.mean(np.var(np.array(hits), axis=0)))
+    predicted = prediction_std(landmarks, query, sigma)[0]
+    assert predicted == pytest.approx(spread, rel=0.1)
+    assert 10.0 < predicted < 20.0  # two close landmarks pin a far one down loosely
+    wide = prediction_std(np.array([[0.0, 0.0], [400.0, 0.0], [200.0, 400.0]]), query, sigma)[0]
+    assert wide < 0.3 * predicted
+    assert np.isinf(prediction_std(np.array([[1.0, 1.0], [1.0, 1.0]]), query, sigma)).all()  # one distinct point
+
+
+def test_no_subgoal_while_the_alignment_pins_it_down_loosely():
+    venue, route, venue_xy = _line_venue()  # landmarks 10 m apart on a line
+    ep = _bare_episode(subgoal_max_std_m=10.0, landmark_sigma_m=3.0, subgoal_patience_s=None)
+    T = Similarity2D(0.1, 0.0, (0.0, 0.0))
+    far = Pose2D(0.0, 0.0, 0.0)
+    # L0 and L1 (0 and 10 m) put L2 (20 m) to within 6.7 m for landmarks 3 m off
+    assert ep._subgoal(route, "L1", {"L0", "L1"}, T, venue_xy, far, 10.0) == pytest.approx([20.0, 0.0])
+    strict = _bare_episode(subgoal_max_std_m=5.0, landmark_sigma_m=3.0, subgoal_patience_s=None)
+    assert strict._subgoal(route, "L1", {"L0", "L1"}, T, venue_xy, far, 10.0) is None
+    # a fit whose residuals are larger than the floor counts them instead
+    rough = Similarity2D(0.1, 0.0, (0.0, 0.0), inliers=2, rms=6.0)
+    assert ep._subgoal(route, "L1", {"L0", "L1"}, rough, venue_xy, far, 10.0) is None
 
 
 def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
