@@ -7,7 +7,11 @@ environment:
     venue_map: {source: paper}
 mapper: {name: occupancy}
 frontier_detector: {name: grid}
-spotter: {name: ppocr}
+spotter:
+  name: ppocr
+  # int8 detector: about 3x faster on a CPU, the same recognitions on simulated
+  # frames (README, "Speed"); calibrated on synthetic text images
+  params: {det_precision: int8}
 generator: {name: synth}
 recognizer:
   name: retrieval

@@ -17,8 +17,10 @@ last sign as a ratio to the oracle tour), ``progress.png`` (Fig. 7 curves) and
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
+import os
 import statistics
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -93,13 +95,34 @@ def run_trial(trial: Trial) -> dict[str, Any]:
     trial.out.mkdir(parents=True, exist_ok=True)
     try:
         cfg = load_config(trial.config, trial.episode_overrides())
-        oracle = oracle_of(cfg)
+        oracle = shared_oracle(cfg, trial.out.parents[4] / "oracles")  # OUT/trials/<method>/<venue>/start<k>/seed<s>
         (trial.out / "oracle.json").write_text(json.dumps(oracle, ensure_ascii=False, indent=1), encoding="utf-8")
         metrics = run_episode(cfg, trial.out, show_progress=False)
         return {**trial.key, "status": "ok", "metrics": metrics, "oracle": oracle}
     except Exception as err:  # noqa: BLE001 - a crashing trial must not stop the sweep
         (trial.out / "error.txt").write_text(traceback.format_exc(), encoding="utf-8")
         return {**trial.key, "status": "error", "error": f"{type(err).__name__}: {err}"}
+
+
+def shared_oracle(cfg, folder: Path) -> dict[str, Any]:
+    """The oracle tour, computed once for every trial with the same environment, seed and view distance.
+
+    Compared methods share their venue and start, so this saves building the
+    environment again in each of their trials."""
+    from .registry import Kind
+
+    env = cfg.components[Kind.ENVIRONMENT]
+    key = json.dumps([env.info.name, env.params.model_dump(mode="json"), cfg.run.seed, cfg.run.viewpoint_distance_m],
+                     sort_keys=True, default=str)
+    path = folder / f"{hashlib.sha256(key.encode()).hexdigest()[:16]}.json"
+    if path.exists():
+        return json.loads(path.read_text(encoding="utf-8"))
+    oracle = oracle_of(cfg)
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(oracle, ensure_ascii=False, indent=1), encoding="utf-8")
+    os.replace(tmp, path)  # parallel workers may race; each writes a whole file
+    return oracle
 
 
 def oracle_of(cfg) -> dict[str, Any]:

@@ -21,6 +21,8 @@ import numpy as np
 from .errors import ConfigError
 from .mapping import FREE, OCCUPIED
 
+TRAIL_PIECE = 100  # trajectory points per logged line strip
+
 
 class RerunRecorder:
     """Writes one episode to an .rrd file; :meth:`step` is called once per control step."""
@@ -79,8 +81,12 @@ class RerunRecorder:
             pts = obs.lidar_points[:: self.lidar_stride].astype(np.float64) @ T[:3, :3].T + T[:3, 3]
             pts = pts[np.isfinite(pts).all(axis=1)]
             rec.log("map/lidar", rr.Points2D(self._px(grid, pts[:, :2]), radii=0.8, colors=[230, 60, 60]))
+        # the trail in pieces of TRAIL_PIECE points: each step re-logs only the last piece, so the
+        # file grows linearly with the episode, not with its square
         self._trail.append(true_xy)
-        rec.log("map/trajectory", rr.LineStrips2D([self._px(grid, self._trail)], colors=[200, 30, 30]))
+        piece = (len(self._trail) - 1) // TRAIL_PIECE
+        points = self._trail[max(0, piece * TRAIL_PIECE - 1):]  # from the previous piece's last point: no gaps
+        rec.log(f"map/trajectory/{piece}", rr.LineStrips2D([self._px(grid, points)], colors=[200, 30, 30]))
         rec.log("map/robot", rr.Points2D(self._px(grid, [(obs.pose.x, obs.pose.y)]), radii=4, colors=[30, 160, 30],
                                          labels=["robot (odometry)"]))
         rec.log("map/frontiers", rr.Points2D(self._px(grid, [f.xy for f in frontiers]) if frontiers else np.zeros((0, 2)),

@@ -273,6 +273,8 @@ def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
     oracle = doc["trials"][0]["oracle"]
     assert len(oracle["order"]) == doc["trials"][0]["metrics"]["signs_total"] == 4 and not oracle["unreachable"]
     assert oracle["time_s"] == pytest.approx(oracle["length_m"] / 0.8)
+    assert doc["trials"][2]["oracle"] == oracle  # same venue, start and seed: computed once, shared
+    assert len(list((tmp_path / "sweep" / "oracles").glob("*.json"))) == 2
     table = (tmp_path / "sweep" / "table.md").read_text()
     assert "explore-scene1 start 1: coverage" in table and "| baseline |" in table and "| oracle tour |" in table
     assert (tmp_path / "sweep" / "progress.png").exists() and (tmp_path / "sweep" / "trajectories.png").exists()
@@ -366,7 +368,7 @@ def test_rerun_recording_of_an_episode(tmp_path, cli):
     assert res.exit_code == 0, res.output
     paths = {str(chunk.entity_path) for chunk in rrchunk.RrdReader(rrd).stream()}
     for entity in ("/camera/rgb", "/camera/depth", "/map/occupancy", "/map/lidar", "/map/frontiers",
-                   "/map/trajectory", "/map/path"):
+                   "/map/trajectory/0", "/map/path"):
         assert entity in paths, (entity, sorted(paths))
     res = cli("run", REPO / "examples" / "explore-scene1.yaml", "--out", tmp_path / "ep2", "--rerun", tmp_path / "x.txt")
     assert res.exit_code == 2 and "must end in .rrd" in res.output
