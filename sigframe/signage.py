@@ -167,7 +167,7 @@ class TextInstance:
     first_seen: float = 0.0
     last_seen: float = 0.0
     best_region_px: float = 0.0  # largest image area this text was seen with
-    crop: np.ndarray | None = None  # the image of that largest view
+    crop_jpeg: bytes | None = None  # the image of that largest view, JPEG: the bank grows with the venue's text
     best_score: float | None = None  # highest recognition score this instance got (s_v of its viewpoint)
     best_name: str | None = None  # the landmark name that score was for
 
@@ -175,6 +175,16 @@ class TextInstance:
         """Keep the best (name, score) any recognition gave this instance."""
         if self.best_score is None or score > self.best_score:
             self.best_name, self.best_score = name, score
+
+    @property
+    def crop(self) -> np.ndarray | None:
+        """The best view's image (RGB), decoded from ``crop_jpeg``."""
+        if self.crop_jpeg is None:
+            return None
+        import cv2
+
+        bgr = cv2.imdecode(np.frombuffer(self.crop_jpeg, np.uint8), cv2.IMREAD_COLOR)
+        return np.ascontiguousarray(bgr[..., ::-1])
 
     def evidence(self) -> TextEvidence:
         f = self.feature / (np.linalg.norm(self.feature) or 1.0)
@@ -197,7 +207,7 @@ class TextInstance:
         self.first_seen = min(self.first_seen, other.first_seen)
         self.last_seen = max(self.last_seen, other.last_seen)
         if other.best_region_px > self.best_region_px:
-            self.best_region_px, self.crop = other.best_region_px, other.crop
+            self.best_region_px, self.crop_jpeg = other.best_region_px, other.crop_jpeg
         if other.best_score is not None:
             self.note_match(other.best_name, other.best_score)
 

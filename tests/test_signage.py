@@ -280,3 +280,13 @@ def test_fusion_keeps_small_crops_whatever_the_sign_size():
     assert small.shape == (CROP_MAX_SIDE // 4, CROP_MAX_SIDE, 3)
     tiny = np.zeros((20, 90, 3), np.uint8)
     assert thumbnail(tiny) is tiny and thumbnail(None) is None
+    # the bank keeps them as JPEG and gives back the image
+    from sigframe.signage import TextInstance
+    from sigframe_plugins.fusion import encode_crop
+
+    sign = np.zeros((40, 160, 3), np.uint8)
+    sign[:, :80] = (200, 30, 30)
+    inst = TextInstance(0, np.zeros(3), np.ones(4, np.float32), None, crop_jpeg=encode_crop(sign))
+    assert len(inst.crop_jpeg) < sign.nbytes / 4
+    assert inst.crop.shape == sign.shape and np.abs(inst.crop.astype(int) - sign).mean() < 3
+    assert inst.evidence().crop.shape == sign.shape and encode_crop(None) is None

@@ -50,7 +50,7 @@ def _instance(k: int, region: TextRegion, centre: np.ndarray, obs: Observation) 
     n = -d / (np.linalg.norm(d) or 1.0)  # from the sign back towards where it was read
     return TextInstance(k, centre, region.feature.astype(np.float32).copy(),
                         None if region.char_probs is None else region.char_probs.astype(np.float32).copy(),
-                        1, [(region.text, region.score)], n, obs.t, obs.t, region.area, thumbnail(region.crop))
+                        1, [(region.text, region.score)], n, obs.t, obs.t, region.area, encode_crop(region.crop))
 
 
 def thumbnail(crop: np.ndarray | None, max_side: int = CROP_MAX_SIDE) -> np.ndarray | None:
@@ -61,6 +61,15 @@ def thumbnail(crop: np.ndarray | None, max_side: int = CROP_MAX_SIDE) -> np.ndar
     scale = max_side / max(crop.shape[:2])
     size = (max(1, round(crop.shape[1] * scale)), max(1, round(crop.shape[0] * scale)))
     return cv2.resize(crop, size, interpolation=cv2.INTER_AREA)
+
+
+def encode_crop(crop: np.ndarray | None, quality: int = 90) -> bytes | None:
+    """The crop's thumbnail as JPEG (about a tenth of its pixels' bytes); None for no crop."""
+    small = thumbnail(crop)
+    if small is None or small.size == 0:
+        return None
+    ok, jpeg = cv2.imencode(".jpg", np.ascontiguousarray(small[..., ::-1]), [cv2.IMWRITE_JPEG_QUALITY, quality])
+    return jpeg.tobytes() if ok else None
 
 
 class Ovir3dFusion(Fusion):
