@@ -63,8 +63,9 @@ class RunSection(BaseModel):
         60.0, gt=0, description="a next landmark not recognised this long after the robot came within 8 m of "
         "where the aligned map puts it is passed over until the rest of the route is done (null: never)")
     subgoal_max_std_m: float | None = Field(
-        10.0, gt=0, description="steer toward the next landmark (Eq. 3) only when the aligned map puts it within "
-        "this standard deviation (alignment.prediction_std); else explore by information gain (null: always)")
+        None, gt=0, description="steer toward the next landmark (Eq. 3) only when the aligned map puts it within "
+        "this standard deviation (alignment.prediction_std), else explore by information gain; null, the "
+        "default: always (10 m cost scene2 signs in the README's sweep)")
     landmark_sigma_m: float = Field(
         3.0, gt=0, description="how far a recognised sign's position is taken to be from where the venue map's "
         "distorted similarity puts it (the floor of the fit's rms in subgoal_max_std_m)")

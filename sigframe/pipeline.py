@@ -282,9 +282,9 @@ class Episode:
         A landmark the robot has stood near for ``run.subgoal_patience_s`` without
         recognising it (sign hidden or unreadable) is passed over, so one miss
         cannot hold the robot in place; passed ones come back when the rest are found.
-        None as well while the found landmarks pin g down too loosely
-        (``run.subgoal_max_std_m``): close first landmarks send a far g tens of
-        metres astray, and the planner explores by information gain meanwhile.
+        With ``run.subgoal_max_std_m`` set, None as well while the found landmarks
+        pin g down too loosely (close first landmarks send a far g tens of metres
+        astray): the planner explores by information gain meanwhile.
         """
         run = self.cfg.run
         patience = run.subgoal_patience_s
