@@ -1,0 +1,98 @@
+"""The text detector in fp32 and int8: speed, and recognition of simulated signs seen from afar and askew.
+
+    python benchmarks/bench_spotter.py [--config examples/explore-scene2.yaml] [--repeats 15]
+
+Every landmark sign of the config's simulated venue is viewed from 4, 8, 12
+and 16 m, head-on and 40 degrees to either side (views whose pose is blocked,
+or where the sign covers under 50 pixels, are skipped). For each detector
+precision: in how many views the right name is recognised (the config's
+recognizer over every venue name, score >= its gamma_recall) and the median
+detector and spotter (detector + recognition) times. Medians on this machine:
+compare within one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def sign_views(env, distances=(4.0, 8.0, 12.0, 16.0), angles=(-40.0, 0.0, 40.0)):
+    """(label, rgb) for every view of a landmark sign that is free and shows it."""
+    from sigframe.errors import InputError
+
+    env.reset(0)
+    views = []
+    for sign in env.truth().landmark_signs:
+        for d in distances:
+            for a in angles:
+                try:
+                    obs = env.set_pose(sign.viewing_pose(d, a))
+                except InputError:  # inside a wall or a shop
+                    continue
+                if obs.rgb is not None and sign.id in env.visible_signs(50):
+                    views.append((sign.text, obs.rgb.copy()))
+    return views
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default=str(REPO / "examples" / "explore-scene2.yaml"))
+    ap.add_argument("--repeats", type=int, default=15, help="detector runs timed per precision")
+    args = ap.parse_args()
+
+    from sigframe.config import load_config
+    from sigframe.registry import Kind
+    from sigframe.signage import TextEvidence
+
+    cfg = load_config(args.config, ["environment.params.world.pedestrians=0"])
+    c = cfg.components
+    env = c[Kind.ENVIRONMENT].build()
+    try:
+        venue = env.venue_map()
+        views = sign_views(env)
+    finally:
+        env.close()
+    generator = c[Kind.GENERATOR].build() if Kind.GENERATOR in c else None
+    out = {"config": args.config, "views": len(views)}
+    spotter_spec = c[Kind.SPOTTER]
+    for precision in ("fp32", "int8"):
+        spotter = spotter_spec.info.cls(spotter_spec.params.model_copy(update={"det_precision": precision}))
+        recognizer = c[Kind.RECOGNIZER].build()
+        recognizer.prepare(venue.names, spotter, generator)
+        gamma = recognizer.params.gamma_recall
+        right = wrong = 0
+        spot_ms = []
+        for label, rgb in views:
+            t0 = time.perf_counter()
+            regions = spotter.spot(rgb)
+            spot_ms.append(1000 * (time.perf_counter() - t0))
+            names = set()
+            for region in regions:
+                match = recognizer.recognise(TextEvidence.of(region))
+                if match is not None:
+                    names.add(match.name)
+            right += label in names
+            wrong += len(names - {label})
+        det_ms = []
+        rgb = views[0][1]
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            spotter.detect(rgb)
+            det_ms.append(1000 * (time.perf_counter() - t0))
+        out[precision] = {"views_with_the_name_recognised": f"{right}/{len(views)} (gamma_recall {gamma})",
+                          "other_names_recognised": wrong,  # neighbouring signs in view, or errors
+                          "detector_ms_median": round(statistics.median(det_ms), 1),
+                          "spotter_ms_median": round(statistics.median(spot_ms), 1)}
+        print(precision, json.dumps(out[precision]), flush=True)
+    out["detector_speedup"] = round(out["fp32"]["detector_ms_median"] / out["int8"]["detector_ms_median"], 2)
+    print(json.dumps(out, indent=1, ensure_ascii=False))
+
+
+if __name__ == "__main__":
+    main()
