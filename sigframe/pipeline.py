@@ -216,7 +216,8 @@ class Episode:
                 visited_instances.add(goal.ref)
             if goal is None or reached or path is None or t - last_replan >= run.replan_s:
                 t0 = time.perf_counter()
-                frontiers = [f for f in self.frontier_detector.detect(grid, pose)
+                detected = self.frontier_detector.detect(grid, pose)
+                frontiers = [f for f in detected
                              if not any(math.hypot(f.xy[0] - bx, f.xy[1] - by) < 1.5 and t < until for bx, by, until in blacklist)]
                 candidates_v = [v for v in viewpoints if v.instance_id not in visited_instances]
                 best = self.planner.select(pose, frontiers, candidates_v, subgoal)
@@ -240,7 +241,9 @@ class Episode:
                 self.log.frontiers, self.log.viewpoints = frontiers, candidates_v
                 last_replan = t
                 if goal is None:
-                    if not frontiers and not candidates_v and t > 2 * run.step_s:
+                    # explored only when no frontier is left at all: ones set aside for a while
+                    # (unreachable or slow just now) come back when their time is up
+                    if not detected and not candidates_v and t > 2 * run.step_s:
                         stop_reason = "explored"
                         break
                     path = None

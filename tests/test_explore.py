@@ -209,6 +209,25 @@ def test_episode_with_sensor_dropouts_ends_with_a_stop_reason(tmp_path):
     assert metrics["stop_reason"] == "time_limit" and metrics["sim_time_s"] >= 15
 
 
+def test_frontiers_set_aside_do_not_end_the_episode_as_explored(tmp_path, monkeypatch):
+    """A planner that finds no path sets every frontier aside for a while: that is not 'explored'."""
+    from conftest import REPO
+
+    from sigframe.config import load_config
+    from sigframe.pipeline import Episode
+
+    cfg = load_config(REPO / "examples" / "explore-scene1.yaml",
+                      ["run.max_sim_time_s=40", "run.stuck_limit=1000", "environment.params.world.pedestrians=0"])
+    episode = Episode(cfg)
+    calls = []
+    monkeypatch.setattr(episode.path_planner, "plan", lambda *a, **k: calls.append(a) or None)
+    try:
+        metrics = episode.run()
+    finally:
+        episode.close()
+    assert len(calls) >= 5 and metrics["stop_reason"] == "time_limit"
+
+
 def test_run_needs_every_stage(tmp_path, cli):
     cfg = tmp_path / "c.yaml"
     cfg.write_text("route: {name: tsp}\n")
