@@ -1,8 +1,8 @@
 """Post-training int8 quantisation of the PP-OCRv6 text detector (onnxruntime static QDQ).
 
-The detector is most of an episode's compute on a CPU (about 100 ms a frame at
-512 px on two cores); int8 with per-channel weights runs it in about 30 ms
-(README, "Speed"). Activation ranges come from calibration images: a folder the
+The detector is most of an episode's compute on a CPU (about 100-125 ms a frame
+at 512 px on two cores); int8 with per-channel weights runs it about 3x faster
+(README, "Speed and memory"; ``benchmarks/bench_spotter.py``). Activation ranges come from calibration images: a folder the
 user gives (frames of their own camera are best), else synthetic ones (text in
 the bundled fonts over random clutter), so nothing is tuned to the simulator.
 The quantised model is cached under ``$SIGFRAME_CACHE/models``, keyed by the
