@@ -209,7 +209,7 @@ def test_episode_with_sensor_dropouts_ends_with_a_stop_reason(tmp_path):
     assert metrics["stop_reason"] == "time_limit" and metrics["sim_time_s"] >= 15
 
 
-def test_frontiers_set_aside_do_not_end_the_episode_as_explored(tmp_path, monkeypatch):
+def test_frontiers_set_aside_do_not_end_the_episode_as_explored(monkeypatch):
     """A planner that finds no path sets every frontier aside for a while: that is not 'explored'."""
     from conftest import REPO
 
