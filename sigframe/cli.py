@@ -18,6 +18,7 @@ from . import __version__
 from .config import ComponentSpec, apply_overrides, load_config, resolve_config
 from .errors import SigframeError
 from .registry import Kind, default_registry
+from .truth import require_truth
 
 log = logging.getLogger("sigframe")
 
@@ -175,7 +176,7 @@ def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | No
               help="also record the episode for the Rerun viewer (needs sigframe[rerun])")
 def run_cmd(config: Path, overrides: tuple[str, ...], out: Path | None, quiet: bool, rerun: Path | None) -> None:
     """Run one exploration episode (Algorithm 1); write metrics.json, the trajectory and the signage map."""
-    from .pipeline import run_episode
+    from .harness.run import run_episode
 
     cfg = load_config(config, overrides)
     out = out or cfg.run.out_dir
@@ -212,14 +213,14 @@ def sim_render_cmd(config: Path, out: Path, frames: int, overrides: tuple[str, .
     """Save example RGB, depth and LiDAR frames of CONFIG's environment to OUT."""
     from PIL import Image
 
-    from .viz import depth_image, draw_lidar
+    from .harness.viz import depth_image, draw_lidar
 
     cfg, env = _environment(config, overrides)
     out.mkdir(parents=True, exist_ok=True)
     try:
         observations = [("start", env.reset(cfg.run.seed))]
         # further frames from 4-6 m in front of shop signs (a tool's use of ground truth)
-        for sign in env.truth().landmark_signs[: max(0, frames - 1)]:
+        for sign in require_truth(env, "sim render").truth().landmark_signs[: max(0, frames - 1)]:
             for dist in (5.0, 4.0, 6.0, 3.0):
                 try:
                     observations.append((sign.id.replace("/", "_"), env.set_pose(sign.viewing_pose(dist))))
@@ -247,14 +248,14 @@ def sim_render_cmd(config: Path, out: Path, frames: int, overrides: tuple[str, .
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE")
 def sim_show_cmd(config: Path, out: Path | None, venue_png: Path | None, overrides: tuple[str, ...]) -> None:
     """Top-down picture of CONFIG's world: shops, names, signs, start pose."""
-    from .viz import draw_world
+    from .harness.viz import draw_world
 
     cfg, env = _environment(config, overrides)
     out = out or (cfg.run.out_dir or Path(".")) / "world.png"
     out.parent.mkdir(parents=True, exist_ok=True)
     try:
         start = env.reset(cfg.run.seed).pose
-        draw_world(env.truth(), out, start=start)
+        draw_world(require_truth(env, "sim show").truth(), out, start=start)
         if venue_png is not None:
             writer = getattr(env, "write_venue_map", None)
             if writer is None:
@@ -286,7 +287,7 @@ def bench_grp() -> None:
 @click.option("--seed", default=0, show_default=True)
 def bench_recall_cmd(dataset: Path | None, configs: tuple[Path, ...], out: Path, shops: int, views: int, seed: int) -> None:
     """Recall@1/@2, prior-building time and frames/s of each recognizer (Table II)."""
-    from .bench_recall import method_configs, read_dataset, render_protocol_dataset, run_recall, write_report
+    from .harness.recall import method_configs, read_dataset, render_protocol_dataset, run_recall, write_report
 
     source = str(dataset) if dataset else f"simulated: procedural mall, {shops} shops x {views} views, seed {seed}"
     if dataset is None:
@@ -319,7 +320,7 @@ def bench_explore_cmd(configs: tuple[Path, ...], out: Path, methods: tuple[str, 
 
     Resumes finished trials; a crashing trial is reported and the sweep goes on.
     """
-    from .bench_explore import Method, plan_trials, run_sweep, write_report
+    from .harness.explore import Method, plan_trials, run_sweep, write_report
 
     parsed = [Method.parse(m) for m in methods] or [Method("as-configured")]
     for cfg in configs:  # fail early on a bad config or override, not in a worker

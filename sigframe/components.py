@@ -1,7 +1,8 @@
 """The interface of each component kind. A plugin subclasses one of these.
 
-Kinds whose interface is not listed here yet take :class:`~sigframe.registry.Component`
-directly; their interface is added with their first implementation.
+The registry refuses a class that does not subclass its kind's interface, that
+leaves one of its abstract methods unimplemented, or whose ``Params`` does not
+extend the interface's ``Params`` (``INTERFACES`` maps each kind to its class).
 """
 
 from __future__ import annotations
@@ -9,14 +10,16 @@ from __future__ import annotations
 import abc
 from typing import ClassVar, Collection, Sequence
 
-from .registry import Component, Kind
-from .signage import Match, TextEvidence, TextInstance
-from .alignment import Similarity2D
-from .truth import WorldTruth
 import numpy as np
+from pydantic import Field
 
+from .alignment import Similarity2D
 from .mapping import OccupancyGrid
-from .types import Frontier, Goal, Observation, PathCommand, Pose2D, TextRegion, VelocityCommand, Viewpoint
+from .registry import Component, Kind, Params
+from .signage import Match, TextEvidence, TextInstance
+from .truth import TruthProvider
+from .types import (Frontier, Goal, Observation, PathCommand, Pose2D, RobotSpec, TextRegion, VelocityCommand,
+                    Viewpoint)
 from .venue.model import VenueMap
 from .venue.topology import LandmarkRoute
 
@@ -44,9 +47,10 @@ class RoutePlanner(Component, abc.ABC):
 class Environment(Component, abc.ABC):
     """Where observations come from: the simulated mall, a recorded log, a live robot.
 
-    The pipeline sees only :class:`~sigframe.types.Observation` objects and sends
-    velocity or path commands; :meth:`truth` and :meth:`visible_signs` exist for
-    scoring and must never feed perception or planning.
+    The agent sees only :class:`~sigframe.types.Observation` objects, the venue
+    map and the :class:`~sigframe.types.RobotSpec`, and sends velocity or path
+    commands. An environment that knows the truth (a simulator, an annotated
+    log) hands it out through :meth:`ground_truth`, for scoring only.
     """
 
     kind: ClassVar[Kind] = Kind.ENVIRONMENT
@@ -69,12 +73,12 @@ class Environment(Component, abc.ABC):
         """The venue map the robot is given (non-metric, possibly distorted)."""
 
     @abc.abstractmethod
-    def truth(self) -> WorldTruth:
-        """Ground-truth floor plan, shops and signs (scoring only)."""
+    def robot_spec(self) -> RobotSpec:
+        """The robot's footprint, speed limits and sensor calibration (valid after :meth:`reset`)."""
 
-    @abc.abstractmethod
-    def true_pose(self) -> Pose2D:
-        """Ground-truth base pose now (scoring only)."""
+    def ground_truth(self) -> TruthProvider | None:
+        """The world's truth and the true pose, for scoring; None (the default) where there is none."""
+        return None
 
     def set_pose(self, pose: Pose2D) -> Observation:
         """Teleport the robot (tools and tests); environments that cannot raise."""
@@ -93,11 +97,6 @@ class Spotter(Component, abc.ABC):
 
     kind: ClassVar[Kind] = Kind.SPOTTER
 
-    @property
-    @abc.abstractmethod
-    def feature_key(self) -> str:
-        """Identifies the model and feature layout: prior caches are keyed by it."""
-
     @abc.abstractmethod
     def spot(self, rgb: np.ndarray) -> list[TextRegion]:
         """Every text region of an RGB uint8 image; [] for an image with no text."""
@@ -107,11 +106,6 @@ class Generator(Component, abc.ABC):
     """Turns a landmark name into prior sign images o' (paper IV-B, offline stage)."""
 
     kind: ClassVar[Kind] = Kind.GENERATOR
-
-    @property
-    @abc.abstractmethod
-    def cache_key(self) -> str:
-        """Identifies the generator and its settings: prior caches are keyed by it."""
 
     @abc.abstractmethod
     def generate(self, name: str) -> list[np.ndarray]:
@@ -127,6 +121,10 @@ class Recognizer(Component, abc.ABC):
     """
 
     kind: ClassVar[Kind] = Kind.RECOGNIZER
+
+    class Params(Params):
+        h: int = Field(1, ge=0, le=100, description="Table I h: hops from the last recognised landmark (Eq. 1)")
+        gamma_recall: float = Field(0.3, ge=-1, le=1, description="paper V-B gamma_recall: minimum score")
 
     @abc.abstractmethod
     def prepare(self, names: Sequence[str], spotter: Spotter | None, generator: Generator | None) -> None:
@@ -208,6 +206,13 @@ class Planner(Component, abc.ABC):
                subgoal_xy: np.ndarray | None) -> Goal | None:
         """The candidate with the highest utility; None when there is none."""
 
+    def progress_utility(self, metres: float) -> float:
+        """Utility a goal has gained by the robot getting ``metres`` closer to it (goal commitment).
+
+        Planners whose utilities carry a distance cost (-eta d in Eqs. 4-5)
+        return that cost's share; the default, 0, credits no progress."""
+        return 0.0
+
 
 class PathPlanner(Component, abc.ABC):
     """Collision-free path on the occupancy grid (paper IV-C: Informed RRT*, OMPL)."""
@@ -218,3 +223,19 @@ class PathPlanner(Component, abc.ABC):
     def plan(self, grid: OccupancyGrid, start: tuple[float, float], goal: tuple[float, float],
              robot_radius: float) -> list[tuple[float, float]] | None:
         """Waypoints from start to goal, or None when there is no path."""
+
+
+INTERFACES: dict[Kind, type[Component]] = {
+    Kind.VENUE: VenueReader,
+    Kind.ROUTE: RoutePlanner,
+    Kind.ENVIRONMENT: Environment,
+    Kind.SPOTTER: Spotter,
+    Kind.GENERATOR: Generator,
+    Kind.RECOGNIZER: Recognizer,
+    Kind.FUSION: Fusion,
+    Kind.MAPPER: Mapper,
+    Kind.FRONTIER_DETECTOR: FrontierDetector,
+    Kind.ALIGNER: Aligner,
+    Kind.PLANNER: Planner,
+    Kind.PATH_PLANNER: PathPlanner,
+}

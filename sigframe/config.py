@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from .errors import ConfigError
 from .registry import ComponentInfo, ComponentRegistry, Kind, Params, default_registry
+from .types import RobotSpec
 
 
 class ComponentSpec(BaseModel):
@@ -73,10 +74,39 @@ class RunSection(BaseModel):
     safety_margin_m: float = Field(0.25, ge=0, description="paths keep this much more than the robot radius from walls")
 
 
+class ControlSection(BaseModel):
+    """How the agent keeps, gives up and replaces goals and gets unstuck (the loop of Algorithm 1, lines 13-14).
+
+    The paper leaves these to the implementation; each is a named setting here
+    so an experiment can state and vary it.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    goal_reached_m: float = Field(0.6, gt=0, le=5, description="a goal this close to the robot is reached")
+    goal_kept_m: float = Field(
+        2.0, gt=0, le=20, description="a frontier goal stays valid while a detected frontier is this close to it")
+    bump_limit: int = Field(3, ge=1, le=100, description="consecutive bumps on the way before the goal is set aside")
+    bump_set_aside_s: float = Field(30.0, ge=0, le=3600, description="how long a goal blocked by bumps is set aside")
+    set_aside_radius_m: float = Field(1.5, gt=0, le=20, description="frontiers this close to a set-aside goal are skipped")
+    goal_timeout_min_s: float = Field(30.0, gt=0, le=3600, description="a goal is always given this long")
+    goal_timeout_factor: float = Field(
+        3.0, ge=1, le=100, description="... or this many times the time to drive to it at v_max, if longer")
+    give_up_set_aside_s: float = Field(
+        60.0, ge=0, le=3600, description="how long a timed-out or unreachable goal is set aside")
+    recovery_omega: float = Field(
+        0.6, gt=0, le=10, description="turn rate (rad/s) in place, to see more, when there is no goal or path")
+    subgoal_near_m: float = Field(
+        8.0, gt=0, le=100, description="within this of the next landmark's predicted place, run.subgoal_patience_s counts")
+    found_nearby_m: float = Field(
+        6.0, ge=0, le=100, description="a weak match of a found landmark this close to it is another view of it: no viewpoint")
+
+
 PipelineConfigModel: type[BaseModel] = create_model(  # one optional section per Kind
     "PipelineConfigModel",
     __config__=ConfigDict(extra="forbid"),
     run=(RunSection, Field(default_factory=RunSection)),
+    control=(ControlSection, Field(default_factory=ControlSection)),
     **{kind.value: (ComponentSpec | None, None) for kind in Kind},
 )
 
@@ -88,9 +118,9 @@ class ResolvedComponent:
     info: ComponentInfo
     params: Params
 
-    def build(self, *args: Any, **kwargs: Any) -> Any:
-        """Instantiate the component (nerfstudio-style: the config builds its target)."""
-        return self.info.cls(self.params, *args, **kwargs)
+    def build(self, robot: RobotSpec | None = None) -> Any:
+        """Instantiate the component (nerfstudio-style: the config builds its target) for ``robot``."""
+        return self.info.cls(self.params, robot=robot)
 
 
 @dataclass(frozen=True)
@@ -101,6 +131,7 @@ class PipelineConfig:
     data: dict[str, Any]  # the tree after overrides, as validated
     components: Mapping[Kind, ResolvedComponent]
     run: RunSection
+    control: ControlSection = ControlSection()
 
     def component(self, kind: Kind | str) -> ResolvedComponent:
         kind = Kind(kind)
@@ -118,6 +149,7 @@ class PipelineConfig:
         for kind, comp in self.components.items():
             out[kind.value] = {"name": comp.info.name, "params": comp.params.model_dump(mode="json")}
         out["run"] = self.run.model_dump(mode="json")
+        out["control"] = self.control.model_dump(mode="json")
         return yaml.safe_dump(out, sort_keys=False, allow_unicode=True)
 
 
@@ -267,7 +299,7 @@ def resolve_config(
         components[kind] = ResolvedComponent(info, params)
     if problems:
         raise ConfigError("\n".join(problems))
-    return PipelineConfig(source=source, data=data, components=components, run=model.run)
+    return PipelineConfig(source=source, data=data, components=components, run=model.run, control=model.control)
 
 
 def load_config(

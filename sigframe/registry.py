@@ -12,11 +12,15 @@ third-party package uses.
 from __future__ import annotations
 
 import enum
+import functools
+import hashlib
 import importlib.metadata
 import inspect
+import json
 import logging
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Iterable, Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar, Iterable, Iterator
 
 import pluggy
 from pydantic import BaseModel, ConfigDict
@@ -24,6 +28,9 @@ from rapidfuzz import process as fuzz_process
 
 from . import hookspecs
 from .errors import PluginError
+
+if TYPE_CHECKING:
+    from .types import RobotSpec
 
 log = logging.getLogger(__name__)
 
@@ -55,19 +62,106 @@ class Component:
     """Base class of all components.
 
     Subclasses set ``kind``, ``name`` and ``Params``; the registry checks them.
-    ``__init__`` takes the validated params, so a component is built as
-    ``Cls(Cls.Params(**raw))`` or, from a config, ``spec.build()``.
+    ``__init__`` takes the validated params and the robot's
+    :class:`~sigframe.types.RobotSpec` (None for components built before the
+    environment, or outside an episode), so a component is built as
+    ``Cls(Cls.Params(**raw), robot=spec)``, ``registry.build(kind, name, **raw)``
+    or, from a config, ``spec.build(robot=...)``.
+
+    ``fingerprint_version`` is bumped when a change of code changes what the
+    component computes for the same params (it invalidates caches keyed by
+    :meth:`fingerprint`).
     """
 
     kind: ClassVar[Kind]
     name: ClassVar[str]
     Params: ClassVar[type[Params]] = Params
+    fingerprint_version: ClassVar[int] = 1
 
-    def __init__(self, params: Params | None = None) -> None:
+    def __init__(self, params: Params | None = None, *, robot: RobotSpec | None = None) -> None:
         self.params = params if params is not None else self.Params()
+        self.robot = robot
+
+    def fingerprint_inputs(self) -> list[Path]:
+        """Files (or folders) whose content decides this component's output beyond its params.
+
+        Path-valued params are included automatically; a component adds files
+        it finds by itself (a model inside a package, a built int8 model)."""
+        return []
+
+    def fingerprint(self) -> str:
+        """Identifies what this component computes: class, version, params and the content of its file inputs.
+
+        Caches of derived data (prior features, quantised models) are keyed by it,
+        so a new param, a new package version or an edited input file is a new key."""
+        files = [*_path_params(self.params), *self.fingerprint_inputs()]
+        doc = {
+            "kind": Kind(self.kind).value,
+            "name": self.name,
+            "class": f"{type(self).__module__}.{type(self).__qualname__}",
+            "version": _distribution_version(type(self).__module__),
+            "fingerprint_version": self.fingerprint_version,
+            "params": self.params.model_dump(mode="json", by_alias=True),
+            "inputs": sorted(content_digest(Path(f)) for f in files),
+        }
+        return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:24]
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.params!r})"
+
+
+def _path_params(model: BaseModel) -> list[Path]:
+    out: list[Path] = []
+    for value in dict(model).values():
+        if isinstance(value, Path):
+            out.append(value)
+        elif isinstance(value, BaseModel):
+            out.extend(_path_params(value))
+    return out
+
+
+@functools.lru_cache(maxsize=512)
+def _digest_cached(path: str, stamp: tuple) -> str:
+    h = hashlib.sha256()
+    root = Path(path)
+    files = sorted(p for p in root.rglob("*") if p.is_file()) if root.is_dir() else [root]
+    for f in files:
+        h.update(str(f.relative_to(root) if root.is_dir() else f.name).encode())
+        with open(f, "rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+    return h.hexdigest()[:24]
+
+
+def content_digest(path: Path) -> str:
+    """A digest of a file's bytes, or of every file (relative name + bytes) under a folder; "missing" if absent.
+
+    Memoised per process on the files' sizes and modification times."""
+    path = Path(path)
+    if not path.exists():
+        return f"missing:{path}"
+    files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+    stamp = tuple((str(f), f.stat().st_size, f.stat().st_mtime_ns) for f in files)
+    return _digest_cached(str(path.resolve()), stamp)
+
+
+@functools.lru_cache(maxsize=None)
+def _distribution_version(module: str) -> str:
+    top = module.split(".")[0]
+    dists = importlib.metadata.packages_distributions().get(top, [])
+    for dist in dists:
+        try:
+            return f"{dist}=={importlib.metadata.version(dist)}"
+        except importlib.metadata.PackageNotFoundError:
+            continue
+    return "unversioned"
+
+
+def kind_interface(kind: Kind) -> type[Component]:
+    """The abstract base class (``sigframe.components``) a component of ``kind`` must subclass."""
+    from . import components
+
+    return components.INTERFACES[Kind(kind)]
 
 
 @dataclass(frozen=True)
@@ -113,6 +207,7 @@ class ComponentRegistry:
 
     _components: dict[Kind, dict[str, ComponentInfo]] = field(default_factory=dict)
     load_failures: list[LoadFailure] = field(default_factory=list)
+    plugins: list[tuple[str, object]] = field(default_factory=list)  # (label, module) of every loaded plugin
     _current_plugin: str = "<direct>"
 
     def add(self, cls: type[Component]) -> type[Component]:
@@ -139,6 +234,23 @@ class ComponentRegistry:
             )
         if not (inspect.getdoc(cls) or "").strip() or cls.__doc__ is None:
             raise PluginError(f"{where}: {qual} needs a docstring citing what it implements")
+        interface = kind_interface(kind)
+        if not issubclass(cls, interface):
+            raise PluginError(
+                f"{where}: {qual} has kind={kind.value!r} but does not subclass "
+                f"{interface.__module__}.{interface.__qualname__}, the interface of that kind"
+            )
+        missing = sorted(getattr(cls, "__abstractmethods__", ()))
+        if missing:
+            raise PluginError(
+                f"{where}: {qual} does not implement {', '.join(missing)} of "
+                f"{interface.__module__}.{interface.__qualname__}"
+            )
+        if not issubclass(params, interface.Params):
+            raise PluginError(
+                f"{where}: {qual}.Params must subclass {interface.__qualname__}.Params "
+                f"(the params every {kind.value} has: {', '.join(interface.Params.model_fields)})"
+            )
         by_name = self._components.setdefault(kind, {})
         if name in by_name and by_name[name].cls is not cls:
             prev = by_name[name]
@@ -177,6 +289,22 @@ class ComponentRegistry:
 
     def names(self, kind: Kind | str) -> list[str]:
         return sorted(self._components.get(Kind(kind), {}))
+
+    def build(self, kind: Kind | str, name: str, *, robot: RobotSpec | None = None, **params: Any) -> Component:
+        """An instance of the component ``name`` of ``kind`` with ``params`` validated by its ``Params``.
+
+        A bad param raises ConfigError naming the component and field."""
+        from pydantic import ValidationError
+
+        from .errors import ConfigError
+
+        info = self.get(kind, name)
+        try:
+            validated = info.cls.Params.model_validate(params)
+        except ValidationError as err:
+            problems = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors())
+            raise ConfigError(f"{info.kind.value} {name!r}: {problems}") from None
+        return info.cls(validated, robot=robot)
 
     def __iter__(self) -> Iterator[ComponentInfo]:
         for kind in Kind:
@@ -227,6 +355,7 @@ def build_registry(
         except ValueError as err:  # e.g. the same module registered twice
             registry.load_failures.append(LoadFailure(label, str(err)))
             continue
+        registry.plugins.append((label, mod))
         impls = [
             impl
             for impl in pm.hook.sigframe_register_components.get_hookimpls()

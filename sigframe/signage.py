@@ -2,7 +2,7 @@
 
 - :class:`PriorPool`: the prior features pool D_e, the spotter's features of
   every generated prior image of every landmark name, cached on disk by
-  (spotter feature key, generator cache key, name).
+  (spotter fingerprint, generator fingerprint, name).
 - :class:`TextInstance`: a 3D text instance R^3D of the text bank B with its
   running-mean feature e^3D (Eq. 2).
 - :func:`candidate_names`: NN(G, tau_{t-1}, h) of Eq. 1 as a set of names.
@@ -14,13 +14,13 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Collection, Iterable, Sequence
 
 import numpy as np
 
+from .cache import cache_dir, cached_file
 from .errors import InputError
 from .types import TextRegion
 
@@ -30,11 +30,6 @@ if TYPE_CHECKING:
     from .components import Generator, Spotter
 
 log = logging.getLogger(__name__)
-
-
-def cache_dir() -> Path:
-    """Where prior features are cached: $SIGFRAME_CACHE, else ~/.cache/sigframe."""
-    return Path(os.environ.get("SIGFRAME_CACHE", Path.home() / ".cache" / "sigframe"))
 
 
 @dataclass(frozen=True)
@@ -85,15 +80,11 @@ class PriorPool:
 
         t0 = time.perf_counter()
         entries: dict[str, PriorEntry] = {}
+        keys = f"{spotter.fingerprint()}|{generator.fingerprint()}" if use_cache else ""
         for name in dict.fromkeys(names):
-            entry = _load_cached(name, spotter, generator) if use_cache else None
-            if entry is None:
-                entry = _describe(name, spotter, generator)
-                if entry is None:
-                    continue
-                if use_cache:
-                    _store_cached(entry, spotter, generator)
-            entries[name] = entry
+            entry = _cached_entry(name, spotter, generator, keys) if use_cache else _describe(name, spotter, generator)
+            if entry is not None:
+                entries[name] = entry
         if not entries:
             raise InputError("no prior could be built for any landmark name (the spotter found no text in them)")
         return cls(entries, time.perf_counter() - t0)
@@ -116,29 +107,39 @@ def _describe(name: str, spotter: Spotter, generator: Generator) -> PriorEntry |
     return PriorEntry(name, np.stack(feats), np.stack(probs))
 
 
-def _cache_path(name: str, spotter: Spotter, generator: Generator) -> Path:
-    key = hashlib.sha1(f"{spotter.feature_key}|{generator.cache_key}|{name}".encode()).hexdigest()
-    return cache_dir() / "priors" / f"{key}.npz"
+def _cached_entry(name: str, spotter: Spotter, generator: Generator, keys: str) -> PriorEntry | None:
+    """The name's priors from the cache (validated, rebuilt when bad); None when no prior has text in it."""
+    key = hashlib.sha256(f"{keys}|{name}".encode()).hexdigest()[:32]
+    path = cache_dir() / "priors" / f"{key}.npz"
+    built: list[PriorEntry | None] = []
+
+    def build(tmp: Path) -> None:
+        entry = _describe(name, spotter, generator)
+        built.append(entry)
+        empty = np.zeros((0, 0), np.float32)
+        np.savez(tmp, key=np.array(key), name=np.array(name), features=entry.features if entry else empty,
+                 char_probs=entry.char_probs if entry else empty)
+
+    def validate(p: Path) -> None:
+        read_prior_entry(p, key, name)
+
+    cached_file(path, build, validate, "prior features")
+    return built[0] if built else read_prior_entry(path, key, name)
 
 
-def _load_cached(name: str, spotter: Spotter, generator: Generator) -> PriorEntry | None:
-    path = _cache_path(name, spotter, generator)
-    if not path.exists():
-        return None
-    try:
-        with np.load(path) as data:
-            return PriorEntry(name, data["features"], data["char_probs"])
-    except (OSError, KeyError, ValueError) as err:  # a truncated file: rebuild it
-        log.warning("prior cache %s unreadable (%s); rebuilding", path, err)
-        return None
+def read_prior_entry(path: Path, key: str, name: str) -> PriorEntry | None:
+    """A cached prior entry, checked: its key and name, 2-D finite arrays with one row per prior image.
 
-
-def _store_cached(entry: PriorEntry, spotter: Spotter, generator: Generator) -> None:
-    path = _cache_path(entry.name, spotter, generator)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, features=entry.features, char_probs=entry.char_probs)
-    tmp.replace(path)
+    None for an entry that records "no text in these priors"; ValueError for a bad file."""
+    with np.load(path, allow_pickle=False) as data:
+        if str(data["key"]) != key or str(data["name"]) != name:
+            raise ValueError(f"holds {str(data['name'])!r} under key {str(data['key'])}, not {name!r} under {key}")
+        features, probs = data["features"], data["char_probs"]
+    if features.ndim != 2 or probs.ndim != 2 or len(features) != len(probs):
+        raise ValueError(f"features {features.shape} and char_probs {probs.shape} do not match")
+    if not (np.all(np.isfinite(features)) and np.all(np.isfinite(probs))):
+        raise ValueError("non-finite values")
+    return PriorEntry(name, features, probs) if len(features) else None
 
 
 def candidate_names(graph: nx.Graph, last_landmark: str | None, h: int) -> set[str] | None:

@@ -1,14 +1,18 @@
 """Ground truth of a simulated (or annotated) world: for scoring only.
 
-Nothing here may reach perception or planning; an environment hands it out
-through :meth:`sigframe.components.Environment.truth` for metrics and tests.
+Nothing here may reach perception or planning; an environment that knows it
+hands out a :class:`TruthProvider` through
+:meth:`sigframe.components.Environment.ground_truth`, read by the harness
+(scoring, oracle, figures) and by tools, never by the agent.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
+from .errors import InputError
 from .types import Pose2D
 
 Point = tuple[float, float]
@@ -63,3 +67,22 @@ class WorldTruth:
     @property
     def landmark_signs(self) -> list[SignTruth]:
         return [s for s in self.signs if s.is_landmark]
+
+
+@runtime_checkable
+class TruthProvider(Protocol):
+    """What a simulator or an annotated log knows that the robot does not."""
+
+    def truth(self) -> WorldTruth:
+        """Floor plan, shops and signs in the world frame."""
+
+    def true_pose(self) -> Pose2D:
+        """The robot's true base pose now."""
+
+
+def require_truth(env, what: str) -> TruthProvider:
+    """``env``'s truth provider, or a clear error saying that ``what`` needs one."""
+    provider = env.ground_truth()
+    if provider is None:
+        raise InputError(f"{what} needs an environment with ground truth; environment {env.name!r} has none")
+    return provider

@@ -65,6 +65,37 @@ class CameraIntrinsics:
 
 
 @dataclass(frozen=True)
+class RobotSpec:
+    """What the robot knows of itself: footprint, speed limits and sensor calibration.
+
+    An environment provides it (the simulator from its robot params, a bag
+    replay from its topics and params, a robot from its URDF) and every
+    component gets it at build time; no component reads another's params.
+    ``base_T_camera`` and ``base_T_lidar`` are 4x4 extrinsics (sensor frame in
+    the base frame; the camera frame follows OpenCV).
+    """
+
+    radius_m: float
+    v_max: float
+    omega_max: float
+    intrinsics: CameraIntrinsics
+    base_T_camera: np.ndarray = field(compare=False)
+    base_T_lidar: np.ndarray = field(compare=False)
+
+    def __post_init__(self) -> None:
+        for name in ("radius_m", "v_max", "omega_max"):
+            value = float(getattr(self, name))
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"RobotSpec.{name} must be a positive number, got {value!r}")
+            object.__setattr__(self, name, value)
+        for name in ("base_T_camera", "base_T_lidar"):
+            matrix = np.asarray(getattr(self, name), dtype=float)
+            if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
+                raise ValueError(f"RobotSpec.{name} must be a finite 4x4 transform, got shape {matrix.shape}")
+            object.__setattr__(self, name, matrix)
+
+
+@dataclass(frozen=True)
 class Observation:
     """What the robot's sensors give at one time step; no ground truth in here.
 

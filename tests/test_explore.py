@@ -13,15 +13,10 @@ import pytest
 from sigframe import default_registry
 from sigframe.alignment import Similarity2D, venue_to_right_handed
 from sigframe.mapping import FREE, OCCUPIED, OccupancyGrid
-from sigframe.pipeline import place_viewpoint
+from sigframe.agent import place_viewpoint
 from sigframe.types import Frontier, Pose2D, Viewpoint
 
 REG = default_registry()
-
-
-def build(kind, name, **params):
-    cls = REG.get(kind, name).cls
-    return cls(cls.Params(**params))
 
 
 def room_grid():
@@ -38,7 +33,7 @@ def room_grid():
 @pytest.mark.parametrize("name", ["grid", "rrt"])
 def test_frontier_detection_on_a_known_grid(name):
     g = room_grid()
-    frontiers = build("frontier_detector", name).detect(g, Pose2D(5, 5, 0))
+    frontiers = REG.build("frontier_detector", name).detect(g, Pose2D(5, 5, 0))
     assert frontiers, name
     for f in frontiers:  # every frontier is in the doorway, with unknown space beyond
         assert 9.0 <= f.xy[0] <= 10.5 and 2.5 <= f.xy[1] <= 7.5, (name, f)
@@ -48,13 +43,13 @@ def test_frontier_detection_on_a_known_grid(name):
 def test_no_frontiers_in_a_closed_room():
     g = room_grid()
     g.log_odds[30:70, 98:100] = 3.0  # close the door
-    assert build("frontier_detector", "grid").detect(g, Pose2D(5, 5, 0)) == []
+    assert REG.build("frontier_detector", "grid").detect(g, Pose2D(5, 5, 0)) == []
 
 
 def test_mapper_builds_free_and_occupied_and_drops_moving_points():
     from sigframe.types import CameraIntrinsics, Observation
 
-    mapper = build("mapper", "occupancy", extent_m=40)
+    mapper = REG.build("mapper", "occupancy", extent_m=40)
     K = CameraIntrinsics.from_hfov(64, 48, 70)
 
     def scan(t, person_x):
@@ -97,7 +92,7 @@ def test_alignment_recovers_a_known_similarity_under_outliers(name):
     world = true.apply(map_xy) + rng.normal(0, 0.3, (9, 2))
     world[2] += (40.0, -25.0)  # a wrong recognition
     world[6] += (-30.0, 35.0)
-    T = build("aligner", name).fit(map_xy, world)
+    T = REG.build("aligner", name).fit(map_xy, world)
     assert T is not None
     assert T.scale == pytest.approx(0.09, rel=0.03)
     assert math.degrees(T.theta) == pytest.approx(25, abs=2)
@@ -107,7 +102,7 @@ def test_alignment_recovers_a_known_similarity_under_outliers(name):
 
 
 def test_alignment_refuses_duplicate_landmarks_and_handles_collinear_ones():
-    magsac = build("aligner", "magsac")
+    magsac = REG.build("aligner", "magsac")
     assert magsac.fit(np.array([[10.0, 10.0], [10.0, 10.0]]), np.array([[0.0, 0.0], [1.0, 1.0]])) is None
     assert magsac.fit(np.array([[10.0, 10.0]]), np.array([[0.0, 0.0]])) is None
     assert magsac.fit(np.array([[0.0, 0.0], [10.0, 0.0]]), np.array([[3.0, 3.0], [3.0, 3.0]])) is None
@@ -125,7 +120,7 @@ def test_image_maps_are_flipped_before_alignment():
 
 
 def test_utilities_match_the_papers_equations():
-    planner = build("planner", "signage-aware")  # Table I: eta 0.1, lambda 5, mu_gain 5, mu_radius 10, beta 9
+    planner = REG.build("planner", "signage-aware")  # Table I: eta 0.1, lambda 5, mu_gain 5, mu_radius 10, beta 9
     p = np.array([0.0, 0.0])
     g = np.array([10.0, 0.0])
     near_along = Frontier((4.0, 0.0), 50.0)  # toward the subgoal, 4 m: h = 1, mu = 5
@@ -138,16 +133,16 @@ def test_utilities_match_the_papers_equations():
     assert planner.frontier_utility(p, Frontier((4.0, 0.0), 14.15), None) == pytest.approx(5 * 5 * 0.5 - 0.4, abs=1e-3)
     # Eq. 3 everywhere by default; with near_subgoal_m, information gain near the predicted landmark
     assert planner.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(5 * 5 * -1.0 - 0.4)
-    near = build("planner", "signage-aware", near_subgoal_m=8.0)
+    near = REG.build("planner", "signage-aware", near_subgoal_m=8.0)
     assert near.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(
         5 * 5 * 0.5 - 0.4, abs=1e-3)
     v = Viewpoint(Pose2D(3.0, 4.0, 0.0), 0.8, 1)
     assert planner.viewpoint_utility(p, v) == pytest.approx(9 * 0.8 - 0.1 * 5)
     goal = planner.select(Pose2D(0, 0, 0), [near_along, far_across], [v], g)
     assert goal.kind == "frontier" and goal.xy == (4.0, 0.0)  # 24.6 > 6.7
-    rrt = build("planner", "rrt-exploration")
+    rrt = REG.build("planner", "rrt-exploration")
     assert rrt.select(Pose2D(0, 0, 0), [near_along, far_across], [v], g).kind == "frontier"
-    nearest = build("planner", "nearest-frontier").select(Pose2D(0, 0, 0), [far_across, near_along], [], None)
+    nearest = REG.build("planner", "nearest-frontier").select(Pose2D(0, 0, 0), [far_across, near_along], [], None)
     assert nearest.xy == (4.0, 0.0)
 
 
@@ -161,7 +156,7 @@ def test_path_planners_find_a_path_and_report_none(name):
     g = room_grid()
     g.log_odds[:, 100:] = -2.0  # make the far side known free
     g.log_odds[:, -2:] = 3.0
-    planner = build("path_planner", name, allow_unknown=False)
+    planner = REG.build("path_planner", name, allow_unknown=False)
     path = planner.plan(g, (3.0, 5.0), (15.0, 5.0), 0.3)
     assert path is not None and math.dist(path[0], (3, 5)) < 0.5 and math.dist(path[-1], (15, 5)) < 0.5
     ok = g.traversable(0.3)
@@ -184,7 +179,7 @@ def _episode_cfg(tmp_path, *overrides):
 
 
 def test_short_episode_end_to_end(tmp_path):
-    from sigframe.pipeline import run_episode
+    from sigframe.harness.run import run_episode
 
     cfg = _episode_cfg(tmp_path, "run.max_sim_time_s=40")
     metrics = run_episode(cfg, tmp_path / "ep", show_progress=False)
@@ -201,7 +196,7 @@ def test_short_episode_end_to_end(tmp_path):
 
 
 def test_episode_with_sensor_dropouts_ends_with_a_stop_reason(tmp_path):
-    from sigframe.pipeline import run_episode
+    from sigframe.harness.run import run_episode
 
     cfg = _episode_cfg(tmp_path, "run.max_sim_time_s=15", "environment.params.camera.dropout_rate=0.5",
                        "environment.params.lidar.dropout_rate=0.5")
@@ -214,13 +209,13 @@ def test_frontiers_set_aside_do_not_end_the_episode_as_explored(monkeypatch):
     from conftest import REPO
 
     from sigframe.config import load_config
-    from sigframe.pipeline import Episode
+    from sigframe.episode import Episode
 
     cfg = load_config(REPO / "examples" / "explore-scene1.yaml",
                       ["run.max_sim_time_s=40", "run.stuck_limit=1000", "environment.params.world.pedestrians=0"])
     episode = Episode(cfg)
     calls = []
-    monkeypatch.setattr(episode.path_planner, "plan", lambda *a, **k: calls.append(a) or None)
+    monkeypatch.setattr(episode.agent.parts.path_planner, "plan", lambda *a, **k: calls.append(a) or None)
     try:
         metrics = episode.run()
     finally:
@@ -240,7 +235,7 @@ def test_run_needs_every_stage(tmp_path, cli):
 def test_episode_with_a_landmark_that_is_not_in_the_world_ends(tmp_path):
     """The venue map lists a shop that is not there (an unreachable landmark): no hang, a stop reason."""
     from sigframe.config import load_config
-    from sigframe.pipeline import run_episode
+    from sigframe.harness.run import run_episode
     from conftest import REPO
 
     cfg = load_config(REPO / "examples" / "explore-scene1.yaml", [
@@ -268,7 +263,7 @@ def test_icp_refinement_uses_unrecognised_signs():
     err0 = np.linalg.norm(T0.apply(venue[2:]) - true.apply(venue[2:]), axis=1).mean()
     err = np.linalg.norm(T.apply(venue[2:]) - true.apply(venue[2:]), axis=1).mean()
     assert err < 0.5 * err0, (err, err0)
-    assert build("aligner", "magsac", icp=True).fit(map_xy, world, venue, observed).scale == pytest.approx(0.1, rel=0.02)
+    assert REG.build("aligner", "magsac", icp=True).fit(map_xy, world, venue, observed).scale == pytest.approx(0.1, rel=0.02)
 
 
 SWEEP_QUICK = ("--set", "run.max_sim_time_s=6", "--set", "environment.params.world.pedestrians=0")
@@ -327,7 +322,7 @@ def test_ray_executor_gives_the_local_results(tmp_path):
     """The Ray path (a local Ray instance: Ray 2.60 has no local_mode) matches local processes trial for trial."""
     pytest.importorskip("ray")
     from conftest import REPO
-    from sigframe.bench_explore import Method, plan_trials, run_sweep
+    from sigframe.harness.explore import Method, plan_trials, run_sweep
 
     cfg = REPO / "examples" / "explore-scene1.yaml"
     quick = ("run.max_sim_time_s=8", "environment.params.world.pedestrians=2")
@@ -360,7 +355,7 @@ def _two_shop_truth():
 
 def test_oracle_tour_on_a_known_floor_plan():
     from sigframe.errors import InputError
-    from sigframe.oracle import oracle_tour
+    from sigframe.harness.oracle import oracle_tour
     from sigframe.types import Pose2D
 
     truth = _two_shop_truth()
@@ -393,18 +388,20 @@ def test_rerun_recording_of_an_episode(tmp_path, cli):
     assert res.exit_code == 2 and "must end in .rrd" in res.output
 
 
-def _bare_episode(**run):
-    """An Episode with only what its candidate and subgoal logic reads (no environment built)."""
+def _bare_agent(venue, route, venue_xy, **run):
+    """A SignageAgent with only what its candidate and subgoal logic reads (no components built)."""
     from types import SimpleNamespace
 
-    from sigframe.config import RunSection
-    from sigframe.pipeline import Episode, EpisodeLog
+    from sigframe.agent import SignageAgent
+    from sigframe.config import ControlSection, RunSection
 
-    ep = Episode.__new__(Episode)
-    ep.cfg = SimpleNamespace(run=RunSection(seed=0, max_sim_time_s=10, **run))
-    ep.log = EpisodeLog()
-    ep._passed, ep._near_since = set(), {}
-    return ep
+    agent = SignageAgent.__new__(SignageAgent)
+    agent.run, agent.control = RunSection(seed=0, max_sim_time_s=10, **run), ControlSection()
+    agent.parts = SimpleNamespace(recognizer=SimpleNamespace(params=SimpleNamespace(h=1)))
+    agent.venue, agent.route, agent.venue_xy = venue, route, venue_xy
+    agent.alignment, agent.last_id, agent.found, agent.subgoals = None, None, {}, []
+    agent._passed, agent._near_since = set(), {}
+    return agent
 
 
 def _line_venue():
@@ -418,32 +415,39 @@ def _line_venue():
 
 def test_candidates_add_what_the_aligned_map_puts_near_the_sign():
     venue, route, venue_xy = _line_venue()
-    ep = _bare_episode(candidate_radius_m=15.0)
+    agent = _bare_agent(venue, route, venue_xy, candidate_radius_m=15.0)
+    agent.last_id = "L0"
     # before any alignment: Eq. 1's h-hop neighbours only
-    assert ep._candidates(route.graph, "L0", 1, np.array([40.0, 0.0, 2.0]), venue, venue_xy) == {"shop0", "shop1"}
-    ep.log.alignment = Similarity2D(0.1, 0.0, (0.0, 0.0))  # 100 map units = 10 m
+    assert agent._candidates(np.array([40.0, 0.0, 2.0])) == {"shop0", "shop1"}
+    agent.alignment = Similarity2D(0.1, 0.0, (0.0, 0.0))  # 100 map units = 10 m
     # shop3 and shop4 are predicted 8.5 m and 3.6 m from the sign, shop2 18 m
-    assert ep._candidates(route.graph, "L0", 1, np.array([38.0, 3.0, 2.0]), venue, venue_xy) == {
-        "shop0", "shop1", "shop3", "shop4"}
-    assert _bare_episode(candidate_radius_m=None)._candidates(route.graph, "L0", 1, np.array([38.0, 3.0, 2.0]),
-                                                             venue, venue_xy) == {"shop0", "shop1"}
-    assert ep._candidates(route.graph, None, 1, np.array([38.0, 3.0, 2.0]), venue, venue_xy) is None  # all names
+    assert agent._candidates(np.array([38.0, 3.0, 2.0])) == {"shop0", "shop1", "shop3", "shop4"}
+    h_hop_only = _bare_agent(venue, route, venue_xy, candidate_radius_m=None)
+    h_hop_only.last_id, h_hop_only.alignment = "L0", agent.alignment
+    assert h_hop_only._candidates(np.array([38.0, 3.0, 2.0])) == {"shop0", "shop1"}
+    agent.last_id = None
+    assert agent._candidates(np.array([38.0, 3.0, 2.0])) is None  # all names
+
+
+def _subgoal(agent, last_id, found, T, pose, t):
+    agent.last_id, agent.found = last_id, dict.fromkeys(found)
+    return agent._subgoal(T, pose, t)
 
 
 def test_an_unrecognisable_next_landmark_is_passed_over_then_revisited():
     venue, route, venue_xy = _line_venue()
-    ep = _bare_episode(subgoal_patience_s=30.0, subgoal_max_std_m=None)
+    agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=30.0, subgoal_max_std_m=None)
     T = Similarity2D(0.1, 0.0, (0.0, 0.0))
     found = {"L0", "L1"}
     at_l2 = Pose2D(20.0, 1.0, 0.0)
-    assert ep._subgoal(route, "L1", found, T, venue_xy, at_l2, 100.0) == pytest.approx([20.0, 0.0])
-    assert ep._subgoal(route, "L1", found, T, venue_xy, at_l2, 125.0) == pytest.approx([20.0, 0.0])
+    assert _subgoal(agent, "L1", found, T, at_l2, 100.0) == pytest.approx([20.0, 0.0])
+    assert _subgoal(agent, "L1", found, T, at_l2, 125.0) == pytest.approx([20.0, 0.0])
     # 31 s near where L2 should be, not recognised: on to L3
-    assert ep._subgoal(route, "L1", found, T, venue_xy, at_l2, 131.0) == pytest.approx([20.0, 0.0])
-    assert ep._subgoal(route, "L1", found, T, venue_xy, at_l2, 132.0) == pytest.approx([30.0, 0.0])
+    assert _subgoal(agent, "L1", found, T, at_l2, 131.0) == pytest.approx([20.0, 0.0])
+    assert _subgoal(agent, "L1", found, T, at_l2, 132.0) == pytest.approx([30.0, 0.0])
     # once the rest of the route is found, L2 comes back
-    assert ep._subgoal(route, "L4", {"L0", "L1", "L3", "L4"}, T, venue_xy, at_l2, 200.0) == pytest.approx([20.0, 0.0])
-    assert [s[1] for s in ep.log.subgoals] == ["L2", "L3", "L2"]
+    assert _subgoal(agent, "L4", {"L0", "L1", "L3", "L4"}, T, at_l2, 200.0) == pytest.approx([20.0, 0.0])
+    assert [s[1] for s in agent.subgoals] == ["L2", "L3", "L2"]
 
 
 def test_prediction_std_matches_monte_carlo_and_grows_with_distance_over_spread():
@@ -469,21 +473,20 @@ def test_prediction_std_matches_monte_carlo_and_grows_with_distance_over_spread(
 
 def test_no_subgoal_while_the_alignment_pins_it_down_loosely():
     venue, route, venue_xy = _line_venue()  # landmarks 10 m apart on a line
-    ep = _bare_episode(subgoal_max_std_m=10.0, landmark_sigma_m=3.0, subgoal_patience_s=None)
+    agent = _bare_agent(venue, route, venue_xy, subgoal_max_std_m=10.0, landmark_sigma_m=3.0, subgoal_patience_s=None)
     T = Similarity2D(0.1, 0.0, (0.0, 0.0))
     far = Pose2D(0.0, 0.0, 0.0)
     # L0 and L1 (0 and 10 m) put L2 (20 m) to within 6.7 m for landmarks 3 m off
-    assert ep._subgoal(route, "L1", {"L0", "L1"}, T, venue_xy, far, 10.0) == pytest.approx([20.0, 0.0])
-    strict = _bare_episode(subgoal_max_std_m=5.0, landmark_sigma_m=3.0, subgoal_patience_s=None)
-    assert strict._subgoal(route, "L1", {"L0", "L1"}, T, venue_xy, far, 10.0) is None
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.0) == pytest.approx([20.0, 0.0])
+    strict = _bare_agent(venue, route, venue_xy, subgoal_max_std_m=5.0, landmark_sigma_m=3.0, subgoal_patience_s=None)
+    assert _subgoal(strict, "L1", {"L0", "L1"}, T, far, 10.0) is None
     # a fit whose residuals are larger than the floor counts them instead
     rough = Similarity2D(0.1, 0.0, (0.0, 0.0), inliers=2, rms=6.0)
-    assert ep._subgoal(route, "L1", {"L0", "L1"}, rough, venue_xy, far, 10.0) is None
+    assert _subgoal(agent, "L1", {"L0", "L1"}, rough, far, 10.0) is None
 
 
 def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
-    from types import SimpleNamespace
-
+    from sigframe.agent.viewpoints import sign_viewpoints
     from sigframe.signage import SignageMap, TextInstance
 
     def inst(k, x, name, score):
@@ -494,22 +497,25 @@ def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
     found = inst(0, 9.8, "Alpha", 0.9)
     other_view = inst(1, 9.8, "Alpha", 0.55)  # a weak second view of the found shop, beside it
     elsewhere = inst(2, 9.8, "Beta", 0.55)  # may be a landmark not found yet
-    ep = _bare_episode()
-    ep.recognizer = SimpleNamespace(params=SimpleNamespace(gamma_recall=0.65))
-    ep.signage = SignageMap()
-    ep.signage.update("Alpha", found, 0.9, 1.0)
-    ep.fusion = SimpleNamespace(instances=[found, other_view, elsewhere])
-    ids = [v.instance_id for v in ep._viewpoints(room_grid(), set(), ep.cfg.run)]
-    assert ids == [2]
+    signage = SignageMap()
+    signage.update("Alpha", found, 0.9, 1.0)
+
+    def viewpoints(visited):
+        confirmed = {n: e for n, e in signage.entries.items() if e.score >= 0.65}
+        return [v.instance_id for v in sign_viewpoints([found, other_view, elsewhere], confirmed, room_grid(), visited,
+                                                       min_score=0.5, confirm_score=0.65, found_nearby_m=6.0,
+                                                       distance_m=3.0)]
+
+    assert viewpoints(set()) == [2]
     # the same weak "Alpha" match far from where Alpha was found keeps its viewpoint
-    ep.signage.entries["Alpha"] = dataclasses.replace(ep.signage.entries["Alpha"], centroid=(30.0, 30.0, 2.5))
-    assert [v.instance_id for v in ep._viewpoints(room_grid(), set(), ep.cfg.run)] == [1, 2]
-    assert [v.instance_id for v in ep._viewpoints(room_grid(), {1}, ep.cfg.run)] == [2]  # visited: retired
+    signage.entries["Alpha"] = dataclasses.replace(signage.entries["Alpha"], centroid=(30.0, 30.0, 2.5))
+    assert viewpoints(set()) == [1, 2]
+    assert viewpoints({1}) == [2]  # visited: retired
 
 
 def test_explored_fraction_counts_known_free_floor():
     from sigframe.mapping import FREE
-    from sigframe.oracle import explored_fraction
+    from sigframe.harness.oracle import explored_fraction
 
     truth = _two_shop_truth()
     grid = OccupancyGrid.empty((-1.0, -6.0, 31.0, 11.0), 0.1)

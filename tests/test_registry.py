@@ -6,18 +6,25 @@ import pytest
 from pydantic import BaseModel, Field
 
 from sigframe import Component, Kind, Params, build_registry, hookimpl
-from sigframe.errors import PluginError
+from sigframe.components import Recognizer
+from sigframe.errors import ConfigError, PluginError
 from sigframe.registry import ComponentRegistry
+from sigframe.signage import Match
 
 
-class GoodRecognizer(Component):
+class GoodRecognizer(Recognizer):
     """A test recognizer (no paper section)."""
 
-    kind = Kind.RECOGNIZER
     name = "good"
 
-    class Params(Params):
-        gamma_recall: float = Field(0.3, description="threshold")
+    class Params(Recognizer.Params):
+        boost: float = Field(0.0, ge=0, le=1, description="added to every score")
+
+    def prepare(self, names, spotter, generator):
+        self.names = list(names)
+
+    def rank(self, evidence, candidates=None):
+        return [Match(n, 0.5 + self.params.boost) for n in self.names if candidates is None or n in candidates]
 
 
 def test_builtin_plugins_register_through_entry_points():
@@ -56,7 +63,7 @@ def test_unknown_name_lists_registered_and_closest_match():
 def _cls(**attrs):
     base = {"kind": Kind.RECOGNIZER, "name": "x", "__doc__": "doc"}
     base.update(attrs)
-    return type("X", (Component,), base)
+    return type("X", (GoodRecognizer,), base)
 
 
 class LooseParams(BaseModel):
@@ -72,6 +79,8 @@ class LooseParams(BaseModel):
         (_cls(Params=LooseParams), "must forbid extra keys"),
         (_cls(__doc__=None), "needs a docstring"),
         (int, "is not a subclass of sigframe.Component"),
+        (_cls(Params=type("P", (Params,), {"__annotations__": {"a": int}, "a": 1})),
+         r"Params must subclass Recognizer.Params \(the params every recognizer has: h, gamma_recall\)"),
     ],
 )
 def test_misdeclared_components_are_refused(cls, needle):
@@ -115,3 +124,56 @@ def test_params_are_validated_and_frozen():
     assert comp.params.gamma_recall == 0.5
     with pytest.raises(Exception):
         comp.params.gamma_recall = 1.0
+
+
+def test_a_class_that_does_not_implement_its_kinds_interface_is_refused():
+    class NotARecognizer(Component):
+        """Says it is a recognizer but is a bare Component."""
+
+        kind = Kind.RECOGNIZER
+        name = "bare"
+
+    with pytest.raises(PluginError, match="does not subclass sigframe.components.Recognizer"):
+        ComponentRegistry().add(NotARecognizer)
+
+    class HalfRecognizer(Recognizer):
+        """Prepares priors but cannot rank."""
+
+        name = "half"
+
+        def prepare(self, names, spotter, generator):
+            pass
+
+    with pytest.raises(PluginError, match=r"HalfRecognizer does not implement rank of sigframe.components.Recognizer"):
+        ComponentRegistry().add(HalfRecognizer)
+
+
+def test_registry_build_validates_params_and_hands_over_the_robot():
+    registry = ComponentRegistry()
+    registry.add(GoodRecognizer)
+    rec = registry.build("recognizer", "good", boost=0.25, robot=None)
+    rec.prepare(["a", "b"], None, None)
+    assert rec.rank(None, {"b"}) == [Match("b", 0.75)]
+    with pytest.raises(ConfigError, match="recognizer 'good': boost: Input should be less than or equal to 1"):
+        registry.build("recognizer", "good", boost=3)
+    with pytest.raises(PluginError, match="unknown recognizer 'god'"):
+        registry.build("recognizer", "god")
+
+
+def test_fingerprint_follows_params_and_the_content_of_file_inputs(tmp_path):
+    from sigframe.registry import content_digest
+
+    registry = build_registry()
+    folder = tmp_path / "priors"
+    folder.mkdir()
+    (folder / "Alpha.png").write_bytes(b"one")
+    gen = registry.build("generator", "folder", path=folder)
+    same = registry.build("generator", "folder", path=folder)
+    assert gen.fingerprint() == same.fingerprint()
+    assert registry.build("generator", "folder", path=folder, on_missing="skip").fingerprint() != gen.fingerprint()
+    before = gen.fingerprint()
+    (folder / "Alpha.png").write_bytes(b"edited prior image")  # same path, new content: a new key
+    assert gen.fingerprint() != before
+    assert content_digest(tmp_path / "absent").startswith("missing:")
+    font = registry.build("generator", "font")
+    assert font.fingerprint() != registry.build("generator", "font", size_px=32).fingerprint()

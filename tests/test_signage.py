@@ -20,19 +20,14 @@ REG = default_registry()
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "signage-explore"
 
 
-def build(kind, name, **params):
-    cls = REG.get(kind, name).cls
-    return cls(cls.Params(**params))
-
-
 @pytest.fixture(scope="module")
 def spotter():
-    return build("spotter", "ppocr")
+    return REG.build("spotter", "ppocr")
 
 
 @pytest.fixture(scope="module")
 def scene2():
-    env = build("environment", "sim-mall", world={"source": "scene2", "pedestrians": 0})
+    env = REG.build("environment", "sim-mall", world={"source": "scene2", "pedestrians": 0})
     env.reset(0)
     yield env
     env.close()
@@ -67,9 +62,9 @@ def test_frame_with_no_text_and_bad_images(spotter):
 
 def test_int8_detector_reads_the_simulated_signs_as_fp32_does(spotter, scene2, tmp_path, monkeypatch):
     monkeypatch.setenv("SIGFRAME_CACHE", str(tmp_path))
-    int8 = build("spotter", "ppocr", det_precision="int8")
+    int8 = REG.build("spotter", "ppocr", det_precision="int8")
     assert int8._det_model.parent == tmp_path / "models" and int8._det_model.exists()
-    assert int8.feature_key != spotter.feature_key  # priors of the two are cached apart
+    assert int8.fingerprint() != spotter.fingerprint()  # priors of the two are cached apart
     same = total = 0
     for sign in scene2.truth().landmark_signs:
         for distance in (4.0, 8.0):
@@ -84,26 +79,26 @@ def test_int8_detector_reads_the_simulated_signs_as_fp32_does(spotter, scene2, t
             same += sign.text in {r.text for r in int8.spot(obs.rgb)}
     assert total >= 8 and same >= total - 1, (same, total)
     built = int8._det_model.stat().st_mtime_ns
-    assert build("spotter", "ppocr", det_precision="int8")._det_model.stat().st_mtime_ns == built  # cached
+    assert REG.build("spotter", "ppocr", det_precision="int8")._det_model.stat().st_mtime_ns == built  # cached
 
 
 def test_int8_calibration_folder_errors(tmp_path, monkeypatch):
     monkeypatch.setenv("SIGFRAME_CACHE", str(tmp_path / "cache"))
     with pytest.raises(InputError, match="det_calibration_dir: .* is not a folder"):
-        build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "missing"))
+        REG.build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "missing"))
     (tmp_path / "empty").mkdir()
     with pytest.raises(InputError, match="has no images"):
-        build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "empty"))
+        REG.build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "empty"))
     (tmp_path / "bad").mkdir()
     (tmp_path / "bad" / "frame.png").write_bytes(b"not a png")
     with pytest.raises(InputError, match="frame.png: cannot decode calibration image"):
-        build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "bad"))
+        REG.build("spotter", "ppocr", det_precision="int8", det_calibration_dir=str(tmp_path / "bad"))
 
 
 def test_retrieval_ranks_the_right_name_first_on_rendered_signs(spotter, scene2):
     names = sorted(s.name for s in scene2.truth().shops)
-    rec = build("recognizer", "retrieval", use_cache=False)
-    rec.prepare(names, spotter, build("generator", "font"))
+    rec = REG.build("recognizer", "retrieval", use_cache=False)
+    rec.prepare(names, spotter, REG.build("generator", "font"))
     correct = total = 0
     for sign in scene2.truth().landmark_signs:
         if not sign.id.startswith("sign_"):
@@ -128,7 +123,7 @@ def test_h_hop_restriction_changes_the_candidates(spotter):
     assert candidate_names(graph, None, 1) is None
     assert candidate_names(graph, "L0", 1) == {"Alpha", "Beta"}
     assert candidate_names(graph, "L1", 1) == {"Alpha", "Beta", "Gamma"}
-    rec = build("recognizer", "ocr-edit")
+    rec = REG.build("recognizer", "ocr-edit")
     rec.prepare(venue.names, None, None)
     ev = TextEvidence(np.zeros(1), None, (("Delta", 1.0),))
     assert rec.rank(ev)[0].name == "Delta"
@@ -137,7 +132,7 @@ def test_h_hop_restriction_changes_the_candidates(spotter):
 
 
 def test_mixed_scripts_and_symbols_get_priors(spotter):
-    pool = PriorPool.build(["Café & Co 茶", "7-Eleven", "H&M"], spotter, build("generator", "synth", variants=2), use_cache=False)
+    pool = PriorPool.build(["Café & Co 茶", "7-Eleven", "H&M"], spotter, REG.build("generator", "synth", variants=2), use_cache=False)
     assert set(pool.names) == {"Café & Co 茶", "7-Eleven", "H&M"}
     assert all(e.features.shape[1] == 120 for e in pool.entries.values())
 
@@ -147,21 +142,21 @@ def test_prior_folder_missing_a_name(tmp_path):
 
     Image.new("RGB", (64, 32), "white").save(tmp_path / "a.png")
     (tmp_path / "names.csv").write_text("file,name\na.png,Alpha\n", encoding="utf-8")
-    gen = build("generator", "folder", path=str(tmp_path))
+    gen = REG.build("generator", "folder", path=str(tmp_path))
     assert len(gen.generate("Alpha")) == 1
     with pytest.raises(InputError, match=r"no prior image for 'Beta' .* \(it has: Alpha\)"):
         gen.generate("Beta")
-    assert build("generator", "folder", path=str(tmp_path), on_missing="skip").generate("Beta") == []
+    assert REG.build("generator", "folder", path=str(tmp_path), on_missing="skip").generate("Beta") == []
     with pytest.raises(InputError, match="is not a folder"):
-        build("generator", "folder", path=str(tmp_path / "nope")).generate("Alpha")
+        REG.build("generator", "folder", path=str(tmp_path / "nope")).generate("Alpha")
 
 
 @pytest.mark.skipif(not SHARED.exists() and not os.environ.get("CI"),
                     reason="the paper's AnyText priors live in the shared data folder beside the repo")
 def test_diffusion_rr_with_the_papers_anytext_priors_on_simulated_scene2(spotter, scene2):
     names = sorted(s.name for s in scene2.truth().shops)
-    rec = build("recognizer", "retrieval", use_cache=False)
-    gen = build("generator", "folder", path=str(SHARED / "anytext_priors"), names_csv=str(SHARED / "names.csv"), on_missing="skip")
+    rec = REG.build("recognizer", "retrieval", use_cache=False)
+    gen = REG.build("generator", "folder", path=str(SHARED / "anytext_priors"), names_csv=str(SHARED / "names.csv"), on_missing="skip")
     rec.prepare(names, spotter, gen)
     assert "Circle K" not in rec.pool.names and len(rec.pool.names) == 8  # the priors show 十和田 instead
     hits = total = 0
@@ -200,7 +195,7 @@ def _region(cx, cy, feature, text="X"):
 
 
 def test_fusion_merges_two_views_of_one_sign_and_keeps_two_signs_apart():
-    fusion = build("fusion", "ovir3d")
+    fusion = REG.build("fusion", "ovir3d")
     a = _region(320, 240, [1, 0.1, 0])
     fusion.integrate([a], _obs(5.0, t=0.0))
     # the same sign from a slightly different view: similar feature, same place
@@ -213,14 +208,14 @@ def test_fusion_merges_two_views_of_one_sign_and_keeps_two_signs_apart():
     assert len(fusion.instances) == 3
     inst = max(fusion.instances, key=lambda i: i.n)
     assert inst.centroid == pytest.approx([5.0, -0.08, 0.0], abs=0.2)  # 5 m ahead of the camera
-    single = build("fusion", "single-view")
+    single = REG.build("fusion", "single-view")
     single.integrate([a], _obs(5.0))
     single.integrate([a], _obs(5.0, t=1))
     assert len(single.instances) == 1 and single.instances[0].n == 1
 
 
 def test_nan_or_zero_depth_inside_a_region_is_skipped():
-    fusion = build("fusion", "ovir3d")
+    fusion = REG.build("fusion", "ovir3d")
     assert fusion.integrate([_region(320, 240, [1, 0, 0])], _obs(np.nan)) == []
     assert fusion.integrate([_region(320, 240, [1, 0, 0])], _obs(0.0)) == []
     assert fusion.skipped_no_depth == 2 and fusion.instances == []

@@ -14,7 +14,7 @@ import textwrap
 
 import pytest
 
-from conftest import run_sigframe
+from conftest import REPO, run_sigframe
 
 PLUGIN_PYPROJECT = """\
 [build-system]
@@ -33,30 +33,11 @@ broken = "tiny_broken"
 py-modules = ["tiny_recognizer", "tiny_broken"]
 """
 
-PLUGIN_MODULE = '''\
-"""A tiny third-party recognizer plugin."""
-from typing import ClassVar
-
-from pydantic import Field
-
-import sigframe
-
-
-class EchoRecognizer(sigframe.Component):
-    """Recognizes nothing; exists to show that third parties can add a recognizer."""
-
-    kind: ClassVar[sigframe.Kind] = sigframe.Kind.RECOGNIZER
-    name: ClassVar[str] = "tiny-echo"
-
-    class Params(sigframe.Params):
-        gamma_recall: float = Field(0.3, ge=0, le=1, description="recall threshold")
-        h: int = Field(1, ge=0)
-
-
-@sigframe.hookimpl
-def sigframe_register_components(registry):
-    registry.add(EchoRecognizer)
-'''
+def readme_plugin_example() -> str:
+    """The Python block of the README's "Writing a plugin" section: what a user would copy."""
+    text = (REPO / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Writing a plugin"):]
+    return section.split("```python\n", 1)[1].split("```", 1)[0]
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +46,7 @@ def plugin_site(tmp_path_factory):
     src = root / "src"
     src.mkdir()
     (src / "pyproject.toml").write_text(PLUGIN_PYPROJECT)
-    (src / "tiny_recognizer.py").write_text(PLUGIN_MODULE)
+    (src / "tiny_recognizer.py").write_text(readme_plugin_example())
     (src / "tiny_broken.py").write_text("import a_module_that_does_not_exist\n")
     site = root / "site"
     subprocess.run(
@@ -87,9 +68,9 @@ def test_installed_plugin_is_listed_and_broken_one_is_reported(plugin_site):
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
     names = {(c["kind"], c["name"]): c for c in doc["components"]}
-    echo = names[("recognizer", "tiny-echo")]
-    assert echo["plugin"] == "sigframe-tiny-recognizer:tiny"
-    assert [p["name"] for p in echo["params"]] == ["gamma_recall", "h"]
+    reading = names[("recognizer", "tiny-reading")]
+    assert reading["plugin"] == "sigframe-tiny-recognizer:tiny"
+    assert [p["name"] for p in reading["params"]] == ["h", "gamma_recall", "casefold"]
     # the broken entry point is reported by name and takes nothing else down
     assert ("route", "tsp") in names and ("venue", "image") in names
     (failure,) = doc["load_failures"]
@@ -101,13 +82,13 @@ def test_plugin_selected_from_yaml(plugin_site, tmp_path):
     cfg = tmp_path / "c.yaml"
     cfg.write_text(textwrap.dedent("""\
         recognizer:
-          name: tiny-echo
+          name: tiny-reading
           params: {gamma_recall: 0.5, h: 2}
         run: {seed: 1}
     """))
     proc = run_sigframe("validate", cfg, "--print", env=env_with(plugin_site))
     assert proc.returncode == 0, proc.stderr
-    assert "name: tiny-echo" in proc.stdout and "gamma_recall: 0.5" in proc.stdout
+    assert "name: tiny-reading" in proc.stdout and "gamma_recall: 0.5" in proc.stdout
     bad = run_sigframe("validate", cfg, "--set", "recognizer.params.h=-1", env=env_with(plugin_site))
     assert bad.returncode == 2
     assert "recognizer.params.h: Input should be greater than or equal to 0" in bad.stderr
@@ -115,7 +96,37 @@ def test_plugin_selected_from_yaml(plugin_site, tmp_path):
 
 def test_without_the_package_the_name_is_unknown(tmp_path):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text("recognizer: {name: tiny-echo}\n")
+    cfg.write_text("recognizer: {name: tiny-reading}\n")
     proc = run_sigframe("validate", cfg)
     assert proc.returncode == 2
-    assert "unknown recognizer 'tiny-echo'; registered recognizers: chinese-clip, clip, ocr-edit, retrieval" in proc.stderr
+    assert "unknown recognizer 'tiny-reading'; registered recognizers: chinese-clip, clip, ocr-edit, retrieval" in proc.stderr
+
+
+def test_the_readme_example_recognizes_and_observes(plugin_site):
+    """The README's plugin is a working recognizer, and its episode hook is one the episodes call."""
+    script = textwrap.dedent("""\
+        import json
+        from sigframe import default_registry
+        from sigframe.episode import _episode_hooks
+        from sigframe.signage import TextEvidence
+        import numpy as np
+        rec = default_registry().build("recognizer", "tiny-reading", gamma_recall=0.6)
+        rec.prepare(["Thomas Cook", "Ayako Sushi", "Tanguy"], None, None)
+        ev = TextEvidence(np.zeros(4), None, (("AYAKO SUSHl", 0.8), ("open", 0.3)))
+        ranked = rec.rank(ev)
+        best = rec.recognise(ev, {"Thomas Cook", "Tanguy"})
+        class Ep:  # what the hook reads of an episode
+            class agent:
+                class goals:
+                    goals_log = [1, 2, 3]
+        extra = _episode_hooks([]).sigframe_episode_metrics(episode=Ep, metrics={})
+        print(json.dumps({"top": ranked[0].name, "score": ranked[0].score, "restricted": best and best.name,
+                          "extra": extra}))
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env_with(plugin_site),
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["top"] == "Ayako Sushi" and out["score"] > 0.9
+    assert out["restricted"] is None  # outside the candidates nothing clears gamma_recall
+    assert {"goals_planned": 3} in out["extra"]

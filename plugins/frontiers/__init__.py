@@ -98,8 +98,8 @@ class RrtFrontiers(FrontierDetector):
         min_gain_m2: float = Field(1.0, ge=0)
         seed: int = 0
 
-    def __init__(self, params=None) -> None:
-        super().__init__(params)
+    def __init__(self, params=None, *, robot=None) -> None:
+        super().__init__(params, robot=robot)
         self._rng = np.random.default_rng(self.params.seed)
         self._global: np.ndarray | None = None
         self._points: list[np.ndarray] = []

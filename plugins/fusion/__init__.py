@@ -93,8 +93,8 @@ class Ovir3dFusion(Fusion):
         stale_s: float = Field(60.0, gt=0, description="single-view instances older than this are dropped")
         min_region_px: float = Field(120.0, ge=0, description="regions smaller than this (px^2) are ignored")
 
-    def __init__(self, params=None) -> None:
-        super().__init__(params)
+    def __init__(self, params=None, *, robot=None) -> None:
+        super().__init__(params, robot=robot)
         self._bank: list[TextInstance] = []
         self._next_id = 0
         self._frames = 0
@@ -171,8 +171,8 @@ class SingleViewFusion(Fusion):
     class Params(Params):
         min_region_px: float = Field(120.0, ge=0)
 
-    def __init__(self, params=None) -> None:
-        super().__init__(params)
+    def __init__(self, params=None, *, robot=None) -> None:
+        super().__init__(params, robot=robot)
         self._last: list[TextInstance] = []
         self._next_id = 0
 

@@ -34,6 +34,12 @@ def _needs_cjk(text: str) -> bool:
     return any(ord(ch) > 0x2E80 for ch in text)
 
 
+def _prior_font_files() -> list[Path]:
+    """The font files the plain priors are drawn with (their content keys the prior cache)."""
+    cjk = cjk_font_path()
+    return [Path(_font_file("fontpkg_arimo")), *([Path(cjk)] if cjk else [])]
+
+
 def _plain_render(text: str, size: int, fg=(0, 0, 0), bg=(255, 255, 255), pad: float = 0.35) -> Image.Image:
     """The name in the prior font (Arimo; Noto Sans CJK Regular for CJK), on a plain ground."""
     path = cjk_font_path() if _needs_cjk(text) else _font_file("fontpkg_arimo")
@@ -60,9 +66,8 @@ class FontGenerator(Generator):
         size_px: int = Field(64, ge=16, le=256, description="font size of the rendering")
         inverted: bool = Field(True, description="also render light text on a dark ground")
 
-    @property
-    def cache_key(self) -> str:
-        return f"font/arimo+notocjk/{self.params.size_px}/{self.params.inverted}"
+    def fingerprint_inputs(self) -> list[Path]:
+        return _prior_font_files()
 
     def generate(self, name: str) -> list[np.ndarray]:
         imgs = [np.asarray(_plain_render(name, self.params.size_px))]
@@ -84,10 +89,6 @@ class FolderGenerator(Generator):
         path: Path = Field(description="folder of prior images (searched recursively)")
         names_csv: Path | None = Field(None, description="file,name[,scene] table; default: PATH/names.csv")
         on_missing: str = Field("error", pattern="^(error|skip)$", description="a name with no image: error or skip")
-
-    @property
-    def cache_key(self) -> str:
-        return f"folder/{Path(self.params.path).resolve()}"
 
     @functools.cached_property
     def _table_cached(self) -> dict[str, list[Path]]:
@@ -144,9 +145,8 @@ class SynthGenerator(Generator):
         size_px: int = Field(64, ge=16, le=256)
         seed: int = Field(0)
 
-    @property
-    def cache_key(self) -> str:
-        return f"synth/v1/{self.params.variants}/{self.params.size_px}/{self.params.seed}"
+    def fingerprint_inputs(self) -> list[Path]:
+        return _prior_font_files()
 
     def generate(self, name: str) -> list[np.ndarray]:
         seed = int(hashlib.sha1(f"{self.params.seed}:{name}".encode()).hexdigest()[:8], 16)
@@ -219,11 +219,6 @@ class DiffusersGenerator(Generator):
         size_px: int = Field(512, ge=16, description="image height and width (a multiple of 8)")
         seed: int = 0
         device: str = Field("cpu", description="cpu, cuda, cuda:0, ...")
-
-    @property
-    def cache_key(self) -> str:
-        p = self.params
-        return f"diffusers/{p.model_path}/{p.custom_pipeline}/{p.prompt}/{p.prompt_cjk}/{p.images_per_name}/{p.steps}/{p.guidance_scale}/{p.size_px}/{p.seed}"
 
     @functools.cached_property
     def pipeline(self):

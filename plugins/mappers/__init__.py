@@ -41,8 +41,8 @@ class LogOddsMapper(Mapper):
         azimuth_bins: int = Field(720, ge=90)
         temporal_consistency: bool = Field(True, description="drop obstacle points the previous scan did not see")
 
-    def __init__(self, params=None) -> None:
-        super().__init__(params)
+    def __init__(self, params=None, *, robot=None) -> None:
+        super().__init__(params, robot=robot)
         self._grid: OccupancyGrid | None = None
         self._prev_hits: np.ndarray | None = None
         self.dynamic_points_removed = 0

@@ -38,7 +38,14 @@ class TableIParams(Params):
     model_config = {**Params.model_config, "populate_by_name": True}
 
 
-class SignageAwarePlanner(Planner):
+class _DistanceCostPlanner(Planner):
+    """Planners whose utilities carry Table I's -eta d navigation cost."""
+
+    def progress_utility(self, metres: float) -> float:
+        return self.params.eta * metres
+
+
+class SignageAwarePlanner(_DistanceCostPlanner):
     """Venue-map-guided exploration-exploitation (paper IV-C, Eqs. 3-5; Table I defaults).
 
     U_f = lambda mu(p, f) h(f) - eta d(p, f) toward the back-projected next route
@@ -81,7 +88,7 @@ class SignageAwarePlanner(Planner):
         return best
 
 
-class RrtExplorationPlanner(Planner):
+class RrtExplorationPlanner(_DistanceCostPlanner):
     """The paper's baseline (Umari & Mukhopadhyay): frontier utility with information gain, no venue map.
 
     U_f = lambda mu(p, f) G(f) - eta d(p, f); the same signage understanding
@@ -112,6 +119,9 @@ class NearestFrontierPlanner(Planner):
 
     class Params(Params):
         pass
+
+    def progress_utility(self, metres: float) -> float:
+        return metres  # its utility is minus the distance
 
     def select(self, pose, frontiers, viewpoints, subgoal_xy):
         if not frontiers:

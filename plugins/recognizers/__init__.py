@@ -19,11 +19,6 @@ from sigframe.signage import Match, PriorPool, TextEvidence, restrict, top_k
 log = logging.getLogger(__name__)
 
 
-class RecognitionParams(Params):
-    h: int = Field(1, ge=0, description="Table I h: hops from the last recognised landmark (Eq. 1)")
-    gamma_recall: float = Field(0.3, ge=-1, le=1, description="paper V-B gamma_recall: minimum score")
-
-
 class RetrievalRecognizer(Recognizer):
     """Text instance retrieval: cosine similarity to the prior features pool (paper IV-B, Eq. 1).
 
@@ -37,7 +32,7 @@ class RetrievalRecognizer(Recognizer):
 
     name: ClassVar[str] = "retrieval"
 
-    class Params(RecognitionParams):
+    class Params(Recognizer.Params):
         evidence: str = Field("visual", pattern="^(visual|chars|visual\\+chars)$")
         string_weight: float = Field(0.0, ge=0, le=1, description="weight of edit similarity to the OCR string")
         use_cache: bool = Field(True, description="cache prior features on disk")
@@ -90,7 +85,7 @@ class OcrEditRecognizer(Recognizer):
 
     name: ClassVar[str] = "ocr-edit"
 
-    class Params(RecognitionParams):
+    class Params(Recognizer.Params):
         pass
 
     names: list[str] | None = None

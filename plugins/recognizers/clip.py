@@ -27,11 +27,9 @@ class ClipRecognizer(Recognizer):
     model_class: ClassVar[str] = "CLIPModel"
     processor_class: ClassVar[str] = "CLIPProcessor"
 
-    class Params(Params):
+    class Params(Recognizer.Params):
         model_path: Path | None = Field(None, description="local transformers model folder (config, weights, processor)")
         prompt: str = Field("a sign of a store with {} written on it", description="the paper's prompt")
-        h: int = Field(1, ge=0, description="Table I h (Eq. 1)")
-        gamma_recall: float = Field(0.3, ge=-1, le=1, description="paper V-B gamma_recall")
 
     def prepare(self, names: Sequence[str], spotter: Spotter | None, generator: Generator | None) -> None:
         path = self.params.model_path

@@ -19,6 +19,7 @@ from sigframe.types import TextRegion
 
 FEATURE_TENSOR = "p2o.pd_op.transpose.8.0"  # sequence features before the CTC head, [B, W/8, 120]
 REC_HEIGHT = 48
+REC_MODEL = "PP-OCRv6_rec_small.onnx"
 
 
 def _models() -> Path:
@@ -38,7 +39,7 @@ def _sessions(threads: int, det_model: Path):
     so.intra_op_num_threads = threads
     so.inter_op_num_threads = 1
     det = ort.InferenceSession(str(det_model), so, providers=["CPUExecutionProvider"])
-    rec_model = onnx.load(str(models / "PP-OCRv6_rec_small.onnx"))
+    rec_model = onnx.load(str(models / REC_MODEL))
     rec_model.graph.output.append(onnx.helper.make_tensor_value_info(FEATURE_TENSOR, onnx.TensorProto.FLOAT, None))
     chars = next(p.value for p in rec_model.metadata_props if p.key == "character").splitlines()
     rec = ort.InferenceSession(rec_model.SerializeToString(), so, providers=["CPUExecutionProvider"])
@@ -72,11 +73,11 @@ class PPOCRSpotter(Spotter):
         threads: int = Field(2, ge=1, description="onnxruntime intra-op threads")
         det_precision: Literal["fp32", "int8"] = Field(
             "fp32", description="int8: the detector quantised after training (cached; calibration below)")
-        det_calibration_dir: str | None = Field(
+        det_calibration_dir: Path | None = Field(
             None, description="int8 calibration images (your camera's frames); none: synthetic text images")
 
-    def __init__(self, params=None) -> None:
-        super().__init__(params)
+    def __init__(self, params=None, *, robot=None) -> None:
+        super().__init__(params, robot=robot)
         from rapidocr.ch_ppocr_det.utils import DBPostProcess, DetPreProcess
 
         p = self.params
@@ -101,12 +102,8 @@ class PPOCRSpotter(Spotter):
             calibration = functools.partial(read_calibration_images, files)
         return quantized_detector(source, calibration, calibration_id, lambda rgb: self._pre(_as_bgr(rgb)))
 
-    @property
-    def feature_key(self) -> str:
-        p = self.params
-        det = "" if p.det_precision == "fp32" else f"/{self._det_model.stem}"
-        return (f"ppocr-v6-small/transpose8-mean/v1/{p.det_limit_type}{p.det_limit_side_len}/"
-                f"{p.det_thresh}/{p.det_box_thresh}/{p.unclip_ratio}/{p.min_height_px}{det}")
+    def fingerprint_inputs(self) -> list[Path]:
+        return [self._det_model, _models() / REC_MODEL]
 
     def detect(self, rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Quadrilaterals (N, 4, 2) and their detection scores."""

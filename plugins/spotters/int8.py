@@ -2,18 +2,18 @@
 
 The detector is most of an episode's compute on a CPU (about 100-125 ms a frame
 at 512 px on two cores); int8 with per-channel weights runs it about 3x faster
-(README, "Speed and memory"; ``benchmarks/bench_spotter.py``). Activation ranges come from calibration images: a folder the
+(README, "Speed and memory"; ``benchmarks/speed_spotter.py``). Activation ranges come from calibration images: a folder the
 user gives (frames of their own camera are best), else synthetic ones (text in
 the bundled fonts over random clutter), so nothing is tuned to the simulator.
 The quantised model is cached under ``$SIGFRAME_CACHE/models``, keyed by the
-source model, the calibration set and the onnxruntime version.
+source model's bytes, the calibration set and the onnxruntime version; a cached
+model that does not load (truncated, garbage) is rebuilt (``sigframe.cache``).
 """
 
 from __future__ import annotations
 
 import hashlib
 import logging
-import os
 import tempfile
 from pathlib import Path
 from typing import Callable, Sequence
@@ -21,7 +21,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from sigframe.errors import InputError
-from sigframe.signage import cache_dir
+from sigframe.cache import cache_dir, cached_file
 
 log = logging.getLogger(__name__)
 
@@ -97,15 +97,25 @@ def quantized_detector(model: Path, calibration: Callable[[], Sequence[np.ndarra
     """
     import onnx
     import onnxruntime as ort
-    from onnx import version_converter
-    from onnxruntime.quantization import CalibrationDataReader, QuantFormat, QuantType, quant_pre_process, quantize_static
 
     key = digest(model.read_bytes(), calibration_id.encode(), ort.__version__.encode())
     target = cache_dir() / "models" / f"{model.stem}-int8-{key}.onnx"
-    if target.exists():
-        return target
 
-    images = calibration()
+    def build(out: Path) -> None:
+        _quantize(model, calibration(), preprocess, out)
+
+    def validate(path: Path) -> None:
+        onnx.checker.check_model(onnx.load(str(path)))
+        ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+
+    return cached_file(target, build, validate, "int8 detector")
+
+
+def _quantize(model: Path, images: Sequence[np.ndarray], preprocess: Callable[[np.ndarray], np.ndarray],
+              out: Path) -> None:
+    import onnx
+    from onnx import version_converter
+    from onnxruntime.quantization import CalibrationDataReader, QuantFormat, QuantType, quant_pre_process, quantize_static
 
     class Reader(CalibrationDataReader):
         def __init__(self) -> None:
@@ -119,13 +129,11 @@ def quantized_detector(model: Path, calibration: Callable[[], Sequence[np.ndarra
     input_name = graph.graph.input[0].name
     if max(o.version for o in graph.opset_import if o.domain in ("", "ai.onnx")) < 13:
         graph = version_converter.convert_version(graph, 13)  # per-channel QDQ needs opset 13
-    target.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
+    with tempfile.TemporaryDirectory(dir=out.parent) as tmp:
         upgraded, prepared, built = Path(tmp, "opset13.onnx"), Path(tmp, "prepared.onnx"), Path(tmp, "int8.onnx")
         onnx.save(graph, str(upgraded))
         quant_pre_process(str(upgraded), str(prepared), skip_symbolic_shape=True)
         log.info("quantising %s to int8 on %d calibration images", model.name, len(images))
         quantize_static(str(prepared), str(built), Reader(), quant_format=QuantFormat.QDQ, per_channel=True,
                         activation_type=QuantType.QUInt8, weight_type=QuantType.QInt8)
-        os.replace(built, target)  # atomic: a parallel worker never reads half a model
-    return target
+        Path(built).replace(out)

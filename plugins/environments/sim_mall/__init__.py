@@ -22,7 +22,7 @@ from sigframe.components import Environment
 from sigframe.errors import InputError
 from sigframe.registry import Params
 from sigframe.truth import WorldTruth
-from sigframe.types import Observation, PathCommand, Pose2D, VelocityCommand
+from sigframe.types import Observation, PathCommand, Pose2D, RobotSpec, VelocityCommand
 from sigframe.venue.model import VenueMap
 
 log = logging.getLogger(__name__)
@@ -114,8 +114,8 @@ class SimMall(Environment):
         venue_map: VenueMapParams = Field(default_factory=VenueMapParams)
         control_dt: float = Field(0.05, gt=0, le=0.5, description="integration step of the base (s)")
 
-    def __init__(self, params: Params | None = None) -> None:
-        super().__init__(params)
+    def __init__(self, params: Params | None = None, *, robot=None) -> None:
+        super().__init__(params, robot=robot)
         self._t = 0.0
         self._pose = Pose2D(0.0, 0.0, 0.0)
         self._odom = self._pose
@@ -366,6 +366,17 @@ class SimMall(Environment):
         d = MapDistortion(rotation_deg=vm.rotation_deg, warp=vm.warp, jitter_px=vm.jitter_px,
                           drop_rate=vm.drop_rate, extra_labels=vm.extra_labels)
         return generate_venue_map(self.truth(), np.random.default_rng(self.params.world.seed + 1), d, png)
+
+    def robot_spec(self) -> RobotSpec:
+        r = self.params.robot
+        self.world.set_state(self._t, self._pose)
+        base_T_camera = np.linalg.inv(self._pose.matrix()) @ self.world.camera_pose()
+        base_T_lidar = np.eye(4)
+        base_T_lidar[2, 3] = self.params.lidar.height_m
+        return RobotSpec(r.radius_m, r.v_max, r.omega_max, self.world.intrinsics, base_T_camera, base_T_lidar)
+
+    def ground_truth(self) -> SimMall:
+        return self  # truth() and true_pose() below: a TruthProvider
 
     def truth(self) -> WorldTruth:
         return self.world.truth

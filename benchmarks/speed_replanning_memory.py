@@ -1,6 +1,6 @@
 """Exploration benchmarks: replanning cycle time on a 100 m x 100 m map, memory over a long episode.
 
-    python benchmarks/bench_explore.py [--cycles 30] [--memory-episode-s 900] [--memory-config CFG]
+    python benchmarks/speed_replanning_memory.py [--cycles 30] [--memory-episode-s 900] [--memory-config CFG]
 
 The memory episode runs scene2 by default (9 landmarks: it rarely ends before
 the time limit, so the process is sampled over the whole episode).
@@ -24,11 +24,6 @@ from sigframe.mapping import OccupancyGrid
 from sigframe.types import Pose2D
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def build(kind, name, **params):
-    cls = default_registry().get(kind, name).cls
-    return cls(cls.Params(**params))
 
 
 def half_known_mall(seed: int = 0) -> tuple[OccupancyGrid, Pose2D]:
@@ -55,11 +50,11 @@ def half_known_mall(seed: int = 0) -> tuple[OccupancyGrid, Pose2D]:
 
 def bench_replan(cycles: int) -> dict:
     grid, pose = half_known_mall()
-    frontiers_d = build("frontier_detector", "grid")
-    planner = build("planner", "signage-aware")
+    frontiers_d = default_registry().build("frontier_detector", "grid")
+    planner = default_registry().build("planner", "signage-aware")
     results = {}
     for path_name in ("astar", "ompl-informed-rrtstar"):
-        path_planner = build("path_planner", path_name)
+        path_planner = default_registry().build("path_planner", path_name)
         times, found = [], 0
         for k in range(cycles):
             t0 = time.perf_counter()
@@ -84,16 +79,23 @@ def bench_memory(episode_s: float, config: Path, trace_python: bool = False) -> 
     """RSS every 60 simulated seconds; with ``trace_python`` also the traced Python heap and what grew in it."""
     import tracemalloc
 
+    from sigframe import hookimpl
     from sigframe.config import load_config
-    from sigframe.pipeline import Episode
+    from sigframe.episode import Episode
+
+    samples, snapshots = [], {}
+
+    class Sampler:
+        @hookimpl
+        def sigframe_episode_step(self, episode, step):
+            progress(step.t)
 
     cfg = load_config(config, [f"run.max_sim_time_s={episode_s}"])
-    episode = Episode(cfg)
-    samples, snapshots = [], {}
+    episode = Episode(cfg, observers=[Sampler()])
     if trace_python:
         tracemalloc.start(1)
 
-    def progress(t, found, total):
+    def progress(t):
         if int(t) % 60 == 0:
             row = [round(t), round(rss_mb(), 1)]
             if trace_python:
@@ -103,7 +105,7 @@ def bench_memory(episode_s: float, config: Path, trace_python: bool = False) -> 
             samples.append(tuple(row))
 
     try:
-        metrics = episode.run(progress)
+        metrics = episode.run()
     finally:
         episode.close()
     after_warmup = [row for row in samples if row[0] >= 120]

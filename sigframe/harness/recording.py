@@ -8,7 +8,10 @@ Two views on the ``sim_time`` timeline:
   frame, north up, with LiDAR hits, the trajectory, frontiers, viewpoints, the
   planned path, the goal, the venue-map subgoal and the signage map on top.
 
-Recognitions go to ``events`` as text. Open a file with ``rerun FILE.rrd``.
+Recognitions go to ``events`` as text (with the scorer's verdict when the
+episode has ground truth). The recorder is an episode observer: pass it to
+``Episode(cfg, observers=[...])`` (``sigframe run --rerun`` does). Open a file
+with ``rerun FILE.rrd``.
 """
 
 from __future__ import annotations
@@ -18,17 +21,21 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .errors import ConfigError
-from .mapping import FREE, OCCUPIED
+from ..errors import ConfigError
+from ..hookspecs import hookimpl
+from ..mapping import FREE, OCCUPIED
 
 TRAIL_PIECE = 100  # trajectory points per logged line strip
 
 
 class RerunRecorder:
-    """Writes one episode to an .rrd file; :meth:`step` is called once per control step."""
+    """Writes one episode to an .rrd file, one :meth:`step` per agent step.
+
+    ``scorer``: an :class:`~sigframe.harness.scoring.EpisodeScorer` observing the
+    same episode, whose verdicts label the recognition events."""
 
     def __init__(self, path: Path, application_id: str = "sigframe", map_period_s: float = 5.0,
-                 depth_stride: int = 4, lidar_stride: int = 4) -> None:
+                 depth_stride: int = 4, lidar_stride: int = 4, scorer=None) -> None:
         try:
             import rerun as rr
         except ImportError:
@@ -43,6 +50,22 @@ class RerunRecorder:
         self.lidar_stride = lidar_stride
         self._last_map = -1e9
         self._trail: list[tuple[float, float]] = []
+        self.scorer = scorer
+
+    @hookimpl(trylast=True)  # after the scorer has judged this step's recognitions
+    def sigframe_episode_step(self, episode, step) -> None:
+        truth = episode.truth
+        trail_xy = (truth.true_pose().x, truth.true_pose().y) if truth is not None else (step.obs.pose.x, step.obs.pose.y)
+        for r in step.recognitions:
+            right = self.scorer.is_right(r) if self.scorer is not None else None
+            self.event(step.t, f"recognised {r.name} ({r.score:.2f})" + (", WRONG" if right is False else ""))
+        if step.stop is None:
+            self.step(step.t, step.obs, step.regions, episode.agent.grid, step.frontiers, step.candidate_viewpoints,
+                      step.path, step.goal, step.subgoal, episode.agent.signage, trail_xy)
+
+    @hookimpl
+    def sigframe_episode_end(self, episode, metrics) -> None:
+        self.close()
 
     # grid pixels, north up: u = column, v = rows - 1 - row
     @staticmethod
@@ -52,7 +75,7 @@ class RerunRecorder:
         v = grid.shape[0] - (xy[:, 1] - grid.origin[1]) / grid.resolution
         return np.stack([u, v], axis=1)
 
-    def step(self, t: float, obs, regions, grid, frontiers, viewpoints, path, goal, subgoal, signage, true_xy) -> None:
+    def step(self, t: float, obs, regions, grid, frontiers, viewpoints, path, goal, subgoal, signage, trail_xy) -> None:
         rr, rec = self.rr, self.rec
         rec.set_time("sim_time", duration=float(t))
         if obs.rgb is not None:
@@ -83,7 +106,7 @@ class RerunRecorder:
             rec.log("map/lidar", rr.Points2D(self._px(grid, pts[:, :2]), radii=0.8, colors=[230, 60, 60]))
         # the trail in pieces of TRAIL_PIECE points: each step re-logs only the last piece, so the
         # file grows linearly with the episode, not with its square
-        self._trail.append(true_xy)
+        self._trail.append(trail_xy)
         piece = (len(self._trail) - 1) // TRAIL_PIECE
         points = self._trail[max(0, piece * TRAIL_PIECE - 1):]  # from the previous piece's last point: no gaps
         rec.log(f"map/trajectory/{piece}", rr.LineStrips2D([self._px(grid, points)], colors=[200, 30, 30]))

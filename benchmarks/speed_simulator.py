@@ -1,6 +1,6 @@
 """Simulator benchmark: frame time, world build time, determinism.
 
-    python benchmarks/bench_sim.py [--frames 60] [--json out.json]
+    python benchmarks/speed_simulator.py [--frames 60] [--json out.json]
 
 Reports medians over repeated runs on this machine (a shared, noisy one:
 compare ratios measured in one run, not absolute numbers across runs).

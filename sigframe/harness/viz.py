@@ -12,9 +12,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
 
-from .fonts import matplotlib_cjk_family  # noqa: E402
-from .truth import WorldTruth  # noqa: E402
-from .types import Observation, Pose2D  # noqa: E402
+from ..fonts import matplotlib_cjk_family  # noqa: E402
+from ..truth import WorldTruth  # noqa: E402
+from ..types import Observation, Pose2D  # noqa: E402
 
 
 def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, ax=None) -> Path | None:
@@ -98,45 +98,67 @@ def draw_lidar(obs: Observation, out: str | Path, radius: float = 25.0) -> Path:
     return out
 
 
-def draw_episode(episode, metrics: dict, out: str | Path) -> Path:
-    """Trajectory over the true map, with recognised signs, frontiers, viewpoints and the aligned venue map."""
-    from .alignment import venue_to_right_handed
+def draw_episode(episode, metrics: dict, out: str | Path, scorer=None) -> Path:
+    """Trajectory over the true map (or, without truth, the robot's own occupancy grid), with recognised
+    signs, the last frontiers and viewpoints, and the aligned venue map."""
+    from ..alignment import venue_to_right_handed
+    from ..mapping import FREE, OCCUPIED
 
     family = matplotlib_cjk_family()
     fontkw = {"fontfamily": family} if family else {}
-    truth = episode.env.truth()
-    xs = [p[0] for ring in truth.walkable for p in ring]
-    ys = [p[1] for ring in truth.walkable for p in ring]
+    agent = episode.agent
+    truth = episode.truth.truth() if episode.truth is not None else None
+    grid = agent.grid
+    if truth is not None:
+        xs = [p[0] for ring in truth.walkable for p in ring]
+        ys = [p[1] for ring in truth.walkable for p in ring]
+    else:
+        x0, y0 = grid.origin
+        xs, ys = [x0, x0 + grid.shape[1] * grid.resolution], [y0, y0 + grid.shape[0] * grid.resolution]
     aspect = (max(ys) - min(ys) + 10) / (max(xs) - min(xs) + 10)
     fig, ax = plt.subplots(figsize=(13, max(4.0, min(13.0, 13 * aspect))), dpi=110)
-    draw_world(truth, None, ax=ax)
-    traj = np.array([(x, y) for _, x, y, _ in episode.log.trajectory])
+    if truth is not None:
+        draw_world(truth, None, ax=ax)
+        traj = np.array([(x, y) for _, x, y, _ in scorer.true_trajectory]).reshape(-1, 2) if scorer else np.zeros((0, 2))
+        label = "trajectory (true)"
+    else:
+        state = grid.state()
+        img = np.full(state.shape, 0.75)
+        img[state == FREE], img[state == OCCUPIED] = 1.0, 0.2
+        ax.imshow(img, cmap="gray", vmin=0, vmax=1, origin="lower", extent=(xs[0], xs[1], ys[0], ys[1]))
+        traj = np.array([(x, y) for _, x, y, _ in agent.trajectory]).reshape(-1, 2)
+        label = "trajectory (odometry)"
     if len(traj):
-        ax.plot(traj[:, 0], traj[:, 1], "-", color="#d62728", lw=2.0, zorder=7, label="trajectory (true)")
+        ax.plot(traj[:, 0], traj[:, 1], "-", color="#d62728", lw=2.0, zorder=7, label=label)
         ax.plot(*traj[0], "o", color="#2ca02c", ms=9, zorder=8, label="start")
-    for r in episode.log.recognitions:
-        ax.plot(r.centroid[0], r.centroid[1], "*" if r.correct else "X", ms=14, zorder=9,
-                color="#2ca02c" if r.correct else "#000000")
+    for r in agent.recognitions:
+        right = scorer.is_right(r) if scorer is not None else None
+        colour = "#000000" if right is False else "#2ca02c"
+        ax.plot(r.centroid[0], r.centroid[1], "X" if right is False else "*", ms=14, zorder=9, color=colour)
         ax.annotate(f"{r.name} ({r.t:.0f} s)", r.centroid[:2], xytext=(6, -10), textcoords="offset points",
-                    fontsize=8, color="#1a6e1a" if r.correct else "#000000", zorder=9, **fontkw)
-    if episode.log.frontiers:
-        f = np.array([fr.xy for fr in episode.log.frontiers])
+                    fontsize=8, color="#000000" if right is False else "#1a6e1a", zorder=9, **fontkw)
+    if agent.goals.frontiers:
+        f = np.array([fr.xy for fr in agent.goals.frontiers])
         ax.plot(f[:, 0], f[:, 1], "^", color="#9467bd", ms=6, zorder=8, label="frontiers (last)")
-    if episode.log.viewpoints:
-        v = np.array([(vp.pose.x, vp.pose.y) for vp in episode.log.viewpoints])
+    if agent.goals.viewpoints:
+        v = np.array([(vp.pose.x, vp.pose.y) for vp in agent.goals.viewpoints])
         ax.plot(v[:, 0], v[:, 1], "s", color="#17becf", ms=6, zorder=8, label="viewpoints (last)")
-    T = episode.log.alignment
+    T = agent.alignment
     if T is not None:
-        venue = episode.env.venue_map()
+        venue = agent.venue
         pts = T.apply(venue_to_right_handed([lm.position for lm in venue.landmarks], venue.frame))
         ax.plot(pts[:, 0], pts[:, 1], "P", color="#ff7f0e", ms=9, zorder=8, label="venue map, aligned")
         for lm, p in zip(venue.landmarks, pts):
             ax.annotate(lm.name, p, xytext=(4, 4), textcoords="offset points", fontsize=7, color="#b35900", **fontkw)
+    ax.set_aspect("equal")
     ax.legend(loc="upper right", fontsize=8)
     planner = episode.cfg.component("planner").info.name
-    ax.set_title(f"{truth.name} | {planner}: {metrics['signs_recognized']}/{metrics['signs_total']} signs, "
-                 f"{metrics['false_recognitions']} wrong, {metrics['sim_time_s']:.0f} s simulated, "
-                 f"stop: {metrics['stop_reason']} (simulated)", fontsize=10)
+    found = metrics.get("signs_recognized")
+    score = (f"{found}/{metrics['signs_total']} signs, {metrics['false_recognitions']} wrong" if found is not None
+             else f"{len(metrics['landmarks_recognized'])}/{metrics['landmarks_on_map']} landmarks recognised (no truth)")
+    where = truth.name if truth is not None else episode.cfg.component("environment").info.name
+    ax.set_title(f"{where} | {planner}: {score}, {metrics['sim_time_s']:.0f} s, stop: {metrics['stop_reason']}"
+                 + (" (simulated)" if truth is not None else ""), fontsize=10)
     fig.tight_layout()
     out = Path(out)
     fig.savefig(out)

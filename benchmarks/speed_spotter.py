@@ -1,6 +1,6 @@
 """The text detector in fp32 and int8: speed, and recognition of simulated signs seen from afar and askew.
 
-    python benchmarks/bench_spotter.py [--config examples/explore-scene2.yaml] [--repeats 15]
+    python benchmarks/speed_spotter.py [--config examples/explore-scene2.yaml] [--repeats 15]
 
 Every landmark sign of the config's simulated venue is viewed from 4, 8, 12
 and 16 m, head-on and 40 degrees to either side (views whose pose is blocked,

@@ -17,6 +17,7 @@ last sign as a ratio to the oracle tour), ``progress.png`` (Fig. 7 curves) and
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import logging
@@ -28,11 +29,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from .errors import ConfigError
+from ..episode import INTERRUPTED
+from ..errors import ConfigError
+from ..truth import require_truth
 
 log = logging.getLogger(__name__)
 
 EXECUTORS = ("local", "ray")
+DEFAULT_START_PARAM = "environment.params.robot.start_choice"  # the simulated mall's start points
 
 
 @dataclass(frozen=True)
@@ -68,30 +72,37 @@ class Trial:
     def key(self) -> dict[str, Any]:
         return {"method": self.method, "venue": self.venue, "start": self.start, "seed": self.seed, "out": str(self.out)}
 
+    start_param: str | None = DEFAULT_START_PARAM
+
     def episode_overrides(self) -> list[str]:
-        return [*self.overrides, f"run.seed={self.seed}", f"environment.params.robot.start_choice={self.start}"]
+        start = [f"{self.start_param}={self.start}"] if self.start_param else []
+        return [*self.overrides, f"run.seed={self.seed}", *start]
 
 
 def plan_trials(configs: list[Path], methods: list[Method], starts: int, trials: int, out: Path,
-                overrides: tuple[str, ...] = ()) -> list[Trial]:
+                overrides: tuple[str, ...] = (), start_param: str | None = DEFAULT_START_PARAM) -> list[Trial]:
+    """Every (method, venue, start point, seed) trial; ``start_param`` is the config key that picks a start point
+    (the simulated mall's ``robot.start_choice``; None for environments without start points, with one start)."""
+    if starts > 1 and not start_param:
+        raise ConfigError(f"{starts} start points need a start parameter (--start-param KEY)")
     venues = [c.stem for c in configs]
     if len(set(venues)) != len(venues):
         raise ConfigError(f"venue configs must have distinct file names, got {', '.join(map(str, configs))}")
     if len({m.label for m in methods}) != len(methods):
         raise ConfigError(f"method labels must be distinct, got {', '.join(m.label for m in methods)}")
-    return [Trial(cfg, cfg.stem, m.label, k, s, (*overrides, *m.overrides), out / "trials" / m.label / cfg.stem / f"start{k}" / f"seed{s}")
+    return [Trial(cfg, cfg.stem, m.label, k, s, (*overrides, *m.overrides),
+                  out / "trials" / m.label / cfg.stem / f"start{k}" / f"seed{s}", start_param)
             for m in methods for cfg in configs for k in range(starts) for s in range(trials)]
 
 
 def run_trial(trial: Trial) -> dict[str, Any]:
     """Run one trial (in a worker); its metrics and the oracle tour of its start, or its error."""
-    from .config import load_config
-    from .pipeline import run_episode
+    from ..config import load_config
+    from .run import run_episode
 
-    done = trial.out / "metrics.json"
-    if done.exists():
-        return {**trial.key, "status": "cached", "metrics": json.loads(done.read_text(encoding="utf-8")),
-                "oracle": _read_json(trial.out / "oracle.json")}
+    cached = finished_metrics(trial.out)
+    if cached is not None:
+        return {**trial.key, "status": "cached", "metrics": cached, "oracle": _read_json(trial.out / "oracle.json")}
     trial.out.mkdir(parents=True, exist_ok=True)
     try:
         cfg = load_config(trial.config, trial.episode_overrides())
@@ -104,12 +115,26 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         return {**trial.key, "status": "error", "error": f"{type(err).__name__}: {err}"}
 
 
+def finished_metrics(folder: Path) -> dict[str, Any] | None:
+    """A trial folder's metrics if its episode finished; None for none, an interrupted or an unreadable one (rerun)."""
+    try:
+        metrics = json.loads((folder / "metrics.json").read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError) as err:
+        log.warning("%s/metrics.json unreadable (%s): the trial runs again", folder, err)
+        return None
+    if not isinstance(metrics, dict) or metrics.get("stop_reason") in (None, INTERRUPTED):
+        return None
+    return metrics
+
+
 def shared_oracle(cfg, folder: Path) -> dict[str, Any]:
     """The oracle tour, computed once for every trial with the same environment, seed and view distance.
 
     Compared methods share their venue and start, so this saves building the
     environment again in each of their trials."""
-    from .registry import Kind
+    from ..registry import Kind
 
     env = cfg.components[Kind.ENVIRONMENT]
     key = json.dumps([env.info.name, env.params.model_dump(mode="json"), cfg.run.seed, cfg.run.viewpoint_distance_m],
@@ -128,17 +153,16 @@ def shared_oracle(cfg, folder: Path) -> dict[str, Any]:
 def oracle_of(cfg) -> dict[str, Any]:
     """The oracle tour of the config's environment from its start pose."""
     from .oracle import oracle_tour
-    from .registry import Kind
+    from ..registry import Kind
 
     env = cfg.components[Kind.ENVIRONMENT].build()
     try:
         env.reset(cfg.run.seed)
-        truth = env.truth()
+        provider, robot = require_truth(env, "the oracle tour"), env.robot_spec()
+        truth = provider.truth()
         names = {s.name for s in truth.shops} & set(env.venue_map().names)
-        robot = getattr(env.params, "robot", None)
-        return oracle_tour(truth, env.true_pose(), names, speed_mps=getattr(robot, "v_max", 0.8),
-                           view_distance_m=cfg.run.viewpoint_distance_m,
-                           robot_radius_m=getattr(robot, "radius_m", 0.3)).as_dict()
+        return oracle_tour(truth, provider.true_pose(), names, speed_mps=robot.v_max,
+                           view_distance_m=cfg.run.viewpoint_distance_m, robot_radius_m=robot.radius_m).as_dict()
     finally:
         env.close()
 
@@ -184,8 +208,7 @@ def _run_on_ray(plan: list[Trial], address: str | None, done: Callable[[dict], N
         ray.init(address=address, include_dashboard=False, log_to_driver=False)
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(run_trial)
-        pending = [remote.remote(Trial(t.config.resolve(), t.venue, t.method, t.start, t.seed, t.overrides, t.out.resolve()))
-                   for t in plan]
+        pending = [remote.remote(dataclasses.replace(t, config=t.config.resolve(), out=t.out.resolve())) for t in plan]
         while pending:
             ready, pending = ray.wait(pending, num_returns=1)
             result = ray.get(ready[0])

@@ -16,11 +16,11 @@ import cv2
 import networkx as nx
 import numpy as np
 
-from .errors import InputError
-from .mapping import FREE, nearest_true_cell
-from .truth import WorldTruth
-from .types import Pose2D
-from .venue.topology import plan_route
+from ..errors import InputError
+from ..mapping import FREE, nearest_true_cell
+from ..truth import WorldTruth
+from ..types import Pose2D
+from ..venue.topology import plan_route
 
 
 @dataclass(frozen=True)

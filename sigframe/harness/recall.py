@@ -27,12 +27,13 @@ from typing import Any
 
 import numpy as np
 
-from .config import PipelineConfig, resolve_config
-from .errors import InputError
-from .imageio import read_image_bgr
-from .registry import Kind
-from .signage import TextEvidence
-from .types import TextRegion
+from ..config import PipelineConfig, resolve_config
+from ..errors import InputError
+from ..imageio import read_image_bgr
+from ..registry import Kind
+from ..signage import TextEvidence
+from ..truth import require_truth
+from ..types import TextRegion
 
 log = logging.getLogger(__name__)
 
@@ -87,7 +88,7 @@ def read_dataset(folder: Path) -> tuple[list[View], list[str]]:
     if (folder / "names.txt").exists():
         names = [" ".join(n.split()) for n in (folder / "names.txt").read_text(encoding="utf-8").splitlines() if n.strip()]
     elif (folder / "venue.json").exists():
-        from .venue.model import VenueMap
+        from ..venue.model import VenueMap
 
         names = VenueMap.read_json(folder / "venue.json").names
     names = names or list(dict.fromkeys(v.text for v in views))
@@ -112,7 +113,7 @@ def render_protocol_dataset(out: Path, shops: int = 18, views_per_shop: int = 5,
     rows = []
     try:
         env.reset(seed)
-        truth = env.truth()
+        truth = require_truth(env, "the recall protocol").truth()
         main_signs = [s for s in truth.landmark_signs if s.id.startswith("sign_")] or truth.landmark_signs
         for sign in main_signs:
             got = 0
@@ -180,7 +181,7 @@ def _overlap(region: TextRegion, box) -> float:
 
 def method_configs(extra: list[Path] | None) -> dict[str, PipelineConfig]:
     """Table II's methods (default) or the given config files; every one gets the ppocr spotter."""
-    from .config import load_config
+    from ..config import load_config
 
     out = {}
     if extra:
@@ -255,7 +256,7 @@ def _rank_view(recognizer, regions: list[TextRegion], box):
     for r in regions:
         for m in recognizer.rank(TextEvidence.of(r)):
             scores[m.name] = max(scores.get(m.name, -1.0), m.score)
-    from .signage import top_k
+    from ..signage import top_k
 
     return top_k(scores, len(scores))
 

@@ -1,0 +1,281 @@
+"""SignageAgent: Algorithm 1 of the paper, one step per observation."""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..alignment import Similarity2D, prediction_std, venue_to_right_handed
+from ..signage import SignageMap, TextInstance, candidate_names
+from ..types import Frontier, Goal, Observation, PathCommand, Pose2D, RobotSpec, TextRegion, VelocityCommand, Viewpoint
+from .goals import GoalKeeper
+from .viewpoints import sign_viewpoints
+
+if TYPE_CHECKING:
+    from ..components import (Aligner, FrontierDetector, Fusion, Generator, Mapper, PathPlanner, Planner, Recognizer,
+                              RoutePlanner, Spotter)
+    from ..config import ControlSection, RunSection
+    from ..venue.model import VenueMap
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Recognition:
+    """A landmark the agent recognised for the first time: its name, score and where the sign is."""
+
+    t: float
+    name: str
+    landmark_id: str
+    score: float
+    centroid: tuple[float, float, float]
+    instance_id: int
+
+
+@dataclass
+class AgentStep:
+    """What the agent perceived and decided at one observation (handed to the episode hooks).
+
+    ``frontiers`` and ``candidate_viewpoints`` are those of the latest
+    replanning (``replanned``: at this step); ``stop`` is set on the last
+    step, and ``command`` on every other one.
+    """
+
+    t: float
+    obs: Observation
+    regions: list[TextRegion] | None = None
+    recognitions: list[Recognition] = field(default_factory=list)
+    viewpoints: list[Viewpoint] = field(default_factory=list)
+    subgoal: np.ndarray | None = None
+    frontiers: list[Frontier] = field(default_factory=list)
+    candidate_viewpoints: list[Viewpoint] = field(default_factory=list)
+    replanned: bool = False
+    goal: Goal | None = None
+    path: list[tuple[float, float]] | None = None
+    command: VelocityCommand | PathCommand | None = None
+    stop: str | None = None
+
+
+@dataclass(frozen=True)
+class AgentParts:
+    """The components the agent decides with, built from the config for the robot."""
+
+    mapper: Mapper
+    frontier_detector: FrontierDetector
+    spotter: Spotter
+    generator: Generator | None
+    recognizer: Recognizer
+    fusion: Fusion
+    route_planner: RoutePlanner
+    aligner: Aligner
+    planner: Planner
+    path_planner: PathPlanner
+
+
+class SignageAgent:
+    """Signage-aware exploration using a venue map (Algorithm 1): sensing in, commands out.
+
+    :meth:`start` is the offline stage (the route over the venue map's
+    landmarks, the recognizer's priors); each :meth:`step` maps (line 3),
+    understands signage (lines 5-11: spot, fuse in 3D, recognise within
+    NN(G, tau, h) of Eq. 1, ground in the signage map), aligns the venue map
+    once two landmarks are found and back-projects the next one (g of Eq. 3),
+    and chooses the next best pose and its path (lines 13-14, Eqs. 3-5). It
+    stops when every landmark on the venue map is recognised, when nothing is
+    left to explore, when stuck, or at ``run.max_sim_time_s``.
+    """
+
+    def __init__(self, parts: AgentParts, run: RunSection, control: ControlSection, robot: RobotSpec) -> None:
+        self.parts, self.run, self.control, self.robot = parts, run, control, robot
+        self.goals = GoalKeeper(parts.planner, parts.frontier_detector, parts.path_planner, run, control, robot)
+        self.signage = SignageMap()
+        self.trajectory: list[tuple[float, float, float, float]] = []  # t, x, y, yaw as the robot estimates it
+        self.recognitions: list[Recognition] = []
+        self.perception_ms: list[float] = []
+        self.found: dict[str, np.ndarray] = {}  # landmark id -> world xy of its sign
+        self.last_id: str | None = None  # tau_{t-1} of Eq. 1
+        self.alignment: Similarity2D | None = None
+        self.subgoal: np.ndarray | None = None
+        self.subgoals: list[tuple[float, str, float, float]] = []  # t, landmark id, x, y
+        self._passed: set[str] = set()  # route landmarks passed over for now (see _subgoal)
+        self._near_since: dict[str, float] = {}
+        self._last_perception = -1e9
+
+    @property
+    def grid(self):
+        return self.parts.mapper.grid
+
+    def start(self, venue: VenueMap, seed: int = 0) -> None:
+        """The offline stage: graph and route over the venue map (IV-A) and the recognizer's priors (IV-B)."""
+        self.venue = venue
+        self.route = self.parts.route_planner.plan(venue, seed=seed)
+        self.parts.recognizer.prepare(venue.names, self.parts.spotter, self.parts.generator)
+        positions = venue_to_right_handed([lm.position for lm in venue.landmarks], venue.frame)
+        self.venue_xy = {lm.id: p for lm, p in zip(venue.landmarks, positions)}
+        self.id_of_name: dict[str, str] = {}
+        for lm in venue.landmarks:
+            self.id_of_name.setdefault(lm.name, lm.id)
+
+    def step(self, obs: Observation) -> AgentStep:
+        """Algorithm 1 on one observation: the command to execute, or why the search is over."""
+        step = AgentStep(obs.t, obs)
+        self.trajectory.append((obs.t, obs.pose.x, obs.pose.y, obs.pose.yaw))
+        self.parts.mapper.integrate(obs)  # line 3
+        self._understand_signage(obs, step)  # lines 5-11
+        step.viewpoints = self._viewpoints()
+        if len(self.found) >= 2:
+            self._align(obs.pose, obs.t)
+        step.subgoal = self.subgoal
+        step.stop = self._search_over(obs.t)
+        if step.stop is None:  # lines 13-14
+            step.stop = self.goals.update(self.grid, obs.pose, obs.t, bool(obs.meta.get("bumped")),
+                                          step.viewpoints, self.subgoal)
+            step.replanned = self.goals.replanned
+        step.frontiers, step.candidate_viewpoints = self.goals.frontiers, self.goals.viewpoints
+        step.goal, step.path = self.goals.goal, self.goals.path
+        if step.stop is None:
+            step.command = self.goals.command(obs.pose)
+        return step
+
+    # ------------------------------------------------------------ signage understanding (IV-B)
+
+    def _understand_signage(self, obs: Observation, step: AgentStep) -> None:
+        t0 = time.perf_counter()
+        due = obs.t - self._last_perception >= self.run.perception_period_s - 1e-9
+        if due and obs.rgb is not None and obs.depth is not None:
+            self._last_perception = obs.t
+            step.regions = self.parts.spotter.spot(obs.rgb)
+            for inst in self.parts.fusion.integrate(step.regions, obs):
+                recognition = self._recognise(inst, obs.t)
+                if recognition is not None:
+                    step.recognitions.append(recognition)
+        self.perception_ms.append(1000 * (time.perf_counter() - t0))
+
+    def _recognise(self, inst: TextInstance, t: float) -> Recognition | None:
+        """Eq. 1 for one touched instance; a Recognition when it names a landmark for the first time."""
+        recognizer, gamma = self.parts.recognizer, self.parts.recognizer.params.gamma_recall
+        cands = self._candidates(inst.centroid)
+        ranked = recognizer.rank(inst.evidence(), cands)
+        if cands is not None and self.run.unrestricted_accept is not None and (not ranked or ranked[0].score < gamma):
+            # Eq. 1 restricts to h-hop neighbours; a very strong match outside them
+            # is still taken, so one missed sign cannot cut the route (beyond the paper)
+            wide = recognizer.rank(inst.evidence(), None)
+            if wide and wide[0].score >= self.run.unrestricted_accept:
+                ranked = wide
+        if not ranked:
+            return None
+        top = ranked[0]
+        inst.note_match(top.name, top.score)
+        if top.score < gamma:
+            return None
+        lid = self.id_of_name[top.name]
+        new = self.signage.update(top.name, inst, top.score, t)
+        self.found[lid] = np.asarray(self.signage.entries[top.name].centroid[:2])
+        self.last_id = lid
+        if not new:
+            return None
+        recognition = Recognition(t, top.name, lid, top.score, tuple(map(float, inst.centroid)), inst.id)
+        self.recognitions.append(recognition)
+        log.info("t=%.1f recognised %s (%.2f)", t, top.name, top.score)
+        return recognition
+
+    def _candidates(self, centroid) -> set[str] | None:
+        """NN(G, tau_{t-1}, h) of Eq. 1, plus the landmarks the aligned venue map puts near the sign."""
+        cands = candidate_names(self.route.graph, self.last_id, self.parts.recognizer.params.h)
+        radius, T = self.run.candidate_radius_m, self.alignment
+        if cands is None or radius is None or T is None:
+            return cands
+        ids = list(self.venue_xy)
+        predicted = T.apply(np.array([self.venue_xy[i] for i in ids]))
+        near = np.linalg.norm(predicted - np.asarray(centroid[:2]), axis=1) <= radius
+        return cands | {self.venue.landmark(i).name for i, close in zip(ids, near) if close}
+
+    def _viewpoints(self) -> list[Viewpoint]:
+        run, recognizer = self.run, self.parts.recognizer
+        confirm = run.confirm_score if run.confirm_score is not None else recognizer.params.gamma_recall
+        confirmed = {name: e for name, e in self.signage.entries.items() if e.score >= confirm}
+        return sign_viewpoints(self.parts.fusion.instances, confirmed, self.grid, self.goals.visited,
+                               run.viewpoint_min_score, confirm, self.control.found_nearby_m, run.viewpoint_distance_m)
+
+    # ------------------------------------------------------------ the venue map in the world (IV-C)
+
+    def _align(self, pose: Pose2D, t: float) -> None:
+        ids = list(self.found)
+        observed = np.array([inst.centroid[:2] for inst in self.parts.fusion.instances]).reshape(-1, 2)
+        T = self.parts.aligner.fit(np.array([self.venue_xy[i] for i in ids]), np.array([self.found[i] for i in ids]),
+                                   np.array(list(self.venue_xy.values())), observed)
+        if T is not None:
+            self.alignment = T
+            self.subgoal = self._subgoal(T, pose, t)
+
+    def _subgoal(self, T: Similarity2D, pose: Pose2D, t: float) -> np.ndarray | None:
+        """Where the aligned venue map puts the next route landmark (the g of Eq. 3), or None.
+
+        A landmark the robot has stood near (``control.subgoal_near_m``) for
+        ``run.subgoal_patience_s`` without recognising it (sign hidden or
+        unreadable) is passed over, so one miss cannot hold the robot in place;
+        passed ones come back when the rest are found. With
+        ``run.subgoal_max_std_m`` set, None as well while the found landmarks pin
+        g down too loosely: the planner explores by information gain meanwhile.
+        """
+        run, found, last_id = self.run, set(self.found), self.last_id
+        nxt = self.route.next_after(last_id, found | self._passed) if last_id else None
+        if nxt is None and self._passed - found:
+            self._passed.clear()
+            nxt = self.route.next_after(last_id, found) if last_id else None
+        if nxt is None:
+            return None
+        g = T.apply(self.venue_xy[nxt])[0]
+        if not self.subgoals or self.subgoals[-1][1] != nxt:
+            self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
+        if run.subgoal_patience_s is not None and math.hypot(g[0] - pose.x, g[1] - pose.y) < self.control.subgoal_near_m:
+            since = self._near_since.setdefault(nxt, t)
+            if t - since > run.subgoal_patience_s:
+                log.info("t=%.1f passing over landmark %s: not recognised near its predicted place", t, nxt)
+                self._passed.add(nxt)
+                self._near_since.pop(nxt)
+        if run.subgoal_max_std_m is not None:
+            std = prediction_std([self.venue_xy[i] for i in found], self.venue_xy[nxt],
+                                 max(run.landmark_sigma_m, T.rms))[0]
+            if std > run.subgoal_max_std_m:
+                return None
+        return g
+
+    # ------------------------------------------------------------ stopping and metrics
+
+    def _search_over(self, t: float) -> str | None:
+        if set(self.id_of_name.values()) <= set(self.found):
+            return "all_landmarks"
+        if t >= self.run.max_sim_time_s:
+            return "time_limit"
+        return None
+
+    def metrics(self, stop_reason: str, wall_s: float) -> dict[str, Any]:
+        """What the agent can say about its own episode, with no ground truth."""
+        t = self.trajectory[-1][0] if self.trajectory else 0.0
+        xy = np.array([(x, y) for _, x, y, _ in self.trajectory]).reshape(-1, 2)
+        odometry_m = float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))) if len(xy) > 1 else 0.0
+        T = self.alignment
+        return {
+            "landmarks_on_map": len(self.id_of_name),
+            "landmarks_recognized": sorted({r.name for r in self.recognitions}),
+            "sim_time_s": round(t, 2),
+            "wall_time_s": round(wall_s, 2),
+            "realtime_factor": round(t / wall_s, 2) if wall_s > 0 else None,
+            "path_length_m": round(odometry_m, 2),
+            "stop_reason": stop_reason,
+            "replan_ms_median": _median(self.goals.replan_ms),
+            "perception_ms_median": _median(self.perception_ms),
+            "alignment": None if T is None else {
+                "scale": T.scale, "theta_deg": math.degrees(T.theta), "t": list(T.t), "inliers": T.inliers,
+                "rms_m": T.rms},
+        }
+
+
+def _median(values: list[float]) -> float | None:
+    return round(float(np.median(values)), 2) if values else None

@@ -1,0 +1,165 @@
+"""Goal keeping (Algorithm 1, lines 13-14): which next best pose to drive to, and when to stop.
+
+The planner scores candidates (Eqs. 3-5); this module turns its choices into
+a steady course: it commits to a goal unless a new one is better by
+``run.switch_margin`` plus the progress made (no dithering), sets goals aside
+for a while when they are blocked, unreachable or take too long, retires
+viewpoints once visited or given up, and reports ``explored`` (no frontier and
+no viewpoint left at all) and ``stuck`` (``run.stuck_limit`` planning failures
+in a row). Every threshold is a field of the config's ``control`` section.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from ..types import Frontier, Goal, PathCommand, Pose2D, RobotSpec, VelocityCommand, Viewpoint
+
+if TYPE_CHECKING:
+    from ..components import FrontierDetector, PathPlanner, Planner
+    from ..config import ControlSection, RunSection
+    from ..mapping import OccupancyGrid
+
+
+@dataclass
+class SetAside:
+    """A goal position skipped (with the frontiers near it) until ``until`` (simulated seconds)."""
+
+    xy: tuple[float, float]
+    until: float
+
+
+@dataclass
+class GoalKeeper:
+    """The current goal and path, and the bookkeeping that keeps the robot going."""
+
+    planner: Planner
+    frontier_detector: FrontierDetector
+    path_planner: PathPlanner
+    run: RunSection
+    control: ControlSection
+    robot: RobotSpec
+    goal: Goal | None = None
+    path: list[tuple[float, float]] | None = None
+    visited: set[int] = field(default_factory=set)  # viewpoint instance ids retired
+    set_aside: list[SetAside] = field(default_factory=list)
+    goals_log: list[tuple[float, str, float, float]] = field(default_factory=list)
+    replan_ms: list[float] = field(default_factory=list)
+    frontiers: list[Frontier] = field(default_factory=list)  # of the last replanning
+    viewpoints: list[Viewpoint] = field(default_factory=list)
+    _last_replan: float = -1e9
+    _failures: int = 0
+    _bumps: int = 0
+    _goal_started: float = 0.0
+    _goal_d0: float = 0.0
+    replanned: bool = False  # at the last update
+    _reached_now: bool = False  # the goal was reached at this step's pose (the command turns to face it)
+
+    @property
+    def path_radius(self) -> float:
+        """Paths keep the footprint plus a safety margin from walls: the map is noisy near them."""
+        return self.robot.radius_m + self.run.safety_margin_m
+
+    def update(self, grid: OccupancyGrid, pose: Pose2D, t: float, bumped: bool, viewpoints: Sequence[Viewpoint],
+               subgoal: np.ndarray | None) -> str | None:
+        """Keep or replace the goal and its path for this step; a stop reason, or None to go on."""
+        self.replanned = False
+        reached = self._reached_now = self._reached(pose)
+        self._count_bumps(bumped, reached, t)
+        if reached and self.goal.kind == "viewpoint" and self.goal.ref is not None:
+            self.visited.add(self.goal.ref)
+        if not (self.goal is None or reached or self.path is None or t - self._last_replan >= self.run.replan_s):
+            return None
+        self.replanned = True
+        t0 = time.perf_counter()
+        detected = self.frontier_detector.detect(grid, pose)
+        frontiers = [f for f in detected if not self._is_set_aside(f.xy, t)]
+        candidates = [v for v in viewpoints if v.instance_id not in self.visited]
+        best = self.planner.select(pose, frontiers, candidates, subgoal)
+        self._give_up_if_slow(pose, t, reached)
+        self._choose(best, frontiers, candidates, pose, t, reached)
+        self.frontiers, self.viewpoints = frontiers, candidates
+        self._last_replan = t
+        if self.goal is None:
+            # explored only when no frontier is left at all: ones set aside for a while
+            # (unreachable or slow just now) come back when their time is up
+            if not detected and not candidates and t > 2 * self.run.step_s:
+                return "explored"
+            self.path = None
+        else:
+            self._plan_path(grid, pose, t)
+        self.replan_ms.append(1000 * (time.perf_counter() - t0))
+        return "stuck" if self._failures >= self.run.stuck_limit else None
+
+    def command(self, pose: Pose2D) -> VelocityCommand | PathCommand:
+        """Follow the path; at a reached viewpoint turn to face its sign; without a path turn in place to see more."""
+        if self.path is None or self.goal is None:
+            return VelocityCommand(0.0, self.control.recovery_omega)
+        if self._reached_now and self.goal.yaw is not None:
+            err = (self.goal.yaw - pose.yaw + math.pi) % (2 * math.pi) - math.pi
+            omega = self.robot.omega_max
+            return VelocityCommand(0.0, float(np.clip(err / self.run.step_s, -omega, omega)))
+        return PathCommand(tuple(self.path))
+
+    # ------------------------------------------------------------ the steps of update
+
+    def _reached(self, pose: Pose2D) -> bool:
+        g = self.goal
+        return g is not None and math.hypot(g.xy[0] - pose.x, g.xy[1] - pose.y) < self.control.goal_reached_m
+
+    def _count_bumps(self, bumped: bool, reached: bool, t: float) -> None:
+        if not (bumped and self.goal is not None and not reached):
+            self._bumps = 0
+            return
+        self._bumps += 1
+        if self._bumps >= self.control.bump_limit:  # blocked on the way: try elsewhere for a while
+            self.set_aside.append(SetAside(self.goal.xy, t + self.control.bump_set_aside_s))
+            self.goal, self.path, self._bumps = None, None, 0
+
+    def _is_set_aside(self, xy: tuple[float, float], t: float) -> bool:
+        r = self.control.set_aside_radius_m
+        return any(math.hypot(xy[0] - s.xy[0], xy[1] - s.xy[1]) < r and t < s.until for s in self.set_aside)
+
+    def _give_up(self, t: float) -> None:
+        """Set the goal aside for a while; a viewpoint is retired."""
+        self.set_aside.append(SetAside(self.goal.xy, t + self.control.give_up_set_aside_s))
+        if self.goal.kind == "viewpoint" and self.goal.ref is not None:
+            self.visited.add(self.goal.ref)
+        self.goal = None
+
+    def _give_up_if_slow(self, pose: Pose2D, t: float, reached: bool) -> None:
+        if self.goal is None or reached:
+            return
+        c = self.control
+        allowed = max(c.goal_timeout_min_s, c.goal_timeout_factor * self._goal_d0 / self.robot.v_max)
+        if t - self._goal_started > allowed:
+            self._give_up(t)
+
+    def _choose(self, best: Goal | None, frontiers: Sequence[Frontier], viewpoints: Sequence[Viewpoint],
+                pose: Pose2D, t: float, reached: bool) -> None:
+        """Commit to the current goal unless ``best`` beats it by the switch margin plus the progress made."""
+        here = (pose.x, pose.y)
+        g = self.goal
+        if g is not None and not reached and best is not None:
+            valid = (g.kind == "viewpoint" and any(v.instance_id == g.ref for v in viewpoints)) or (
+                g.kind == "frontier" and any(math.dist(f.xy, g.xy) < self.control.goal_kept_m for f in frontiers))
+            progress = self.planner.progress_utility(self._goal_d0 - math.dist(here, g.xy))
+            if valid and best.utility <= g.utility + progress + self.run.switch_margin:
+                return
+        self.goal = best
+        if best is not None:
+            self._goal_started, self._goal_d0 = t, math.dist(here, best.xy)
+
+    def _plan_path(self, grid: OccupancyGrid, pose: Pose2D, t: float) -> None:
+        self.path = self.path_planner.plan(grid, (pose.x, pose.y), self.goal.xy, self.path_radius)
+        self.goals_log.append((t, self.goal.kind, self.goal.xy[0], self.goal.xy[1]))
+        if self.path is None:
+            self._failures += 1
+            self._give_up(t)  # unreachable now
+        else:
+            self._failures = 0

@@ -1,0 +1,87 @@
+"""``sigframe run``: one episode with the scorer, the outputs, a progress bar and an optional Rerun recording."""
+
+from __future__ import annotations
+
+import logging
+import signal
+import sys
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterable, Iterator
+
+from ..config import PipelineConfig
+from ..episode import INTERRUPTED, Episode
+from ..errors import InputError
+from .outputs import EpisodeOutputs, ProgressBar
+from .scoring import EpisodeScorer
+
+log = logging.getLogger(__name__)
+
+SIGNAL_EXIT_STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+def prepare_out_dir(out: Path) -> Path:
+    """``out`` as a folder to write into: created if absent; a clear error if it is a file."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise InputError(f"--out {out}: a parent of it is a file, not a folder") from None
+    return out
+
+
+def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True, rerun: Path | None = None,
+                observers: Iterable[object] = (), handle_signals: bool = False) -> dict[str, Any]:
+    """Run one episode and write its outputs to ``out`` (see :class:`EpisodeOutputs`), also when interrupted.
+
+    ``rerun``: also record the episode to this .rrd file. ``handle_signals``:
+    the first SIGINT or SIGTERM ends the episode cleanly after the current step
+    (``stop_reason: interrupted``, every output written, ``metrics["signal"]``
+    names it); a second one exits at once.
+    """
+    out = prepare_out_dir(out)
+    (out / "config.resolved.yaml").write_text(cfg.to_yaml(), encoding="utf-8")
+    scorer = EpisodeScorer()
+    watchers: list[object] = [scorer, EpisodeOutputs(out, scorer), *observers]
+    if show_progress:
+        watchers.append(ProgressBar(cfg.run.max_sim_time_s))
+    if rerun is not None:
+        from .recording import RerunRecorder
+
+        watchers.append(RerunRecorder(rerun, scorer=scorer))
+    episode = Episode(cfg, observers=watchers)
+    try:
+        with _stop_on_signals(episode, handle_signals) as received:
+            metrics = episode.run()
+        if received:
+            metrics["signal"] = received[0].name
+        return metrics
+    finally:
+        episode.close()
+
+
+@contextmanager
+def _stop_on_signals(episode: Episode, enabled: bool) -> Iterator[list[signal.Signals]]:
+    received: list[signal.Signals] = []
+    if not enabled:
+        yield received
+        return
+
+    def handler(signum, frame) -> None:
+        sig = signal.Signals(signum)
+        if received:  # the second one: leave now
+            sys.stderr.write(f"\nsigframe: {sig.name} again, exiting without writing outputs\n")
+            raise SystemExit(SIGNAL_EXIT_STATUS[sig])
+        received.append(sig)
+        sys.stderr.write(f"\nsigframe: {sig.name}: ending the episode after this step and writing its outputs "
+                         "(again to exit at once)\n")
+        episode.request_stop(INTERRUPTED)
+
+    previous = {sig: signal.signal(sig, handler) for sig in SIGNAL_EXIT_STATUS}
+    try:
+        yield received
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
