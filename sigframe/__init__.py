@@ -15,8 +15,8 @@ __all__ = [
     "ComponentRegistry",
     "Kind",
     "Params",
+    "__version__",
     "build_registry",
     "default_registry",
     "hookimpl",
-    "__version__",
 ]

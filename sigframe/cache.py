@@ -15,8 +15,8 @@ from __future__ import annotations
 import logging
 import os
 import uuid
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 log = logging.getLogger(__name__)
 
@@ -42,7 +42,7 @@ def cached_file(path: Path, build: Callable[[Path], None], validate: Callable[[P
         try:
             validate(path)
             return path
-        except Exception as err:  # noqa: BLE001 - any failure to read derived data means: rebuild it
+        except Exception as err:
             log.warning("%s cache entry %s is unusable (%s: %s); removing and rebuilding it",
                         what, path, type(err).__name__, err)
             path.unlink(missing_ok=True)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import logging
+import signal
 from pathlib import Path
 
 import click
@@ -52,11 +53,16 @@ def main(verbose: int) -> None:
 @click.option("--json", "as_json", is_flag=True, help="machine-readable output")
 def plugins_cmd(kind: str | None, as_json: bool) -> None:
     """List every registered component by kind, with its params and defaults."""
+    from .config import ControlSection, RunSection
+    from .registry import schema_rows
+
     registry = default_registry()
     infos = [i for i in registry if kind is None or i.kind.value == kind]
+    sections = {"run": schema_rows(RunSection), "control": schema_rows(ControlSection)} if kind is None else {}
     if as_json:
         doc = {
             "components": [i.as_dict() for i in infos],
+            "sections": sections,
             "load_failures": [{"plugin": f.plugin, "error": f.error} for f in registry.load_failures],
         }
         click.echo(json.dumps(doc, ensure_ascii=False, indent=2))
@@ -74,14 +80,44 @@ def plugins_cmd(kind: str | None, as_json: bool) -> None:
         for info in rows:
             params = "\n".join(
                 f"{p['name']}: {p['type']} = {'<required>' if p['required'] else json.dumps(p['default'], ensure_ascii=False)}"
+                + (f"  [{p['bounds']}]" if p["bounds"] else "")
                 for p in info.params_schema()
             )
             table.add_row(info.name, info.summary, params or "-", info.plugin)
+        console.print(table)
+    for section, rows in sections.items():
+        table = Table(title=f"{section} (config section)", title_justify="left", show_lines=True)
+        for column in ("setting", "default", "bounds", "meaning"):
+            table.add_column(column)
+        for p in rows:
+            table.add_row(p["name"], json.dumps(p["default"], ensure_ascii=False), p["bounds"] or "-", p["description"])
         console.print(table)
     if not infos:
         console.print(f"no {kind or ''} components registered".replace("  ", " "))
     for failure in registry.load_failures:
         console.print(f"[red]plugin {failure.plugin} failed to load:[/red] {failure.error}")
+
+
+# ---------------------------------------------------------------- methods
+
+
+@main.command("methods")
+@click.option("--json", "as_json", is_flag=True, help="machine-readable output")
+def methods_cmd(as_json: bool) -> None:
+    """The paper's compared methods as named presets for `bench explore --method NAME`."""
+    from .harness.methods import PRESETS, presets
+
+    found = presets()
+    if as_json:
+        click.echo(json.dumps([{"name": m.label, "description": m.description, "paper": m.paper,
+                                "set": list(m.overrides)} for m in found], ensure_ascii=False, indent=2))
+        return
+    table = Table(title=f"methods ({PRESETS})", title_justify="left", show_lines=True)
+    for column in ("name", "what it is", "paper", "--set"):
+        table.add_column(column)
+    for m in found:
+        table.add_row(m.label, m.description, m.paper, "\n".join(m.overrides) or "-")
+    Console(highlight=False).print(table)
 
 
 # ---------------------------------------------------------------- validate
@@ -184,11 +220,15 @@ def run_cmd(config: Path, overrides: tuple[str, ...], out: Path | None, quiet: b
         raise SigframeError(f"{config}: no output folder: pass --out DIR or set run.out_dir")
     if rerun is not None and rerun.suffix != ".rrd":
         raise click.BadParameter(f"{rerun}: a Rerun recording file must end in .rrd", param_hint="--rerun")
-    metrics = run_episode(cfg, Path(out), show_progress=not quiet, rerun=rerun)
+    metrics = run_episode(cfg, Path(out), show_progress=not quiet, rerun=rerun, handle_signals=True)
     keys = ("signs_recognized", "signs_total", "false_recognitions", "coverage", "time_per_sign_s",
             "sim_time_s", "wall_time_s", "path_length_m", "stop_reason")
     click.echo(json.dumps({k: metrics[k] for k in keys}, ensure_ascii=False))
     click.echo(f"wrote {out}/metrics.json, trajectory.png, signage_map.json" + (f" and {rerun}" if rerun else ""))
+    if "signal" in metrics:  # interrupted: outputs are written, the exit status says how it ended
+        from .harness.run import SIGNAL_EXIT_STATUS
+
+        click.get_current_context().exit(SIGNAL_EXIT_STATUS[getattr(signal, metrics["signal"])])
 
 
 # ---------------------------------------------------------------- sim
@@ -302,9 +342,12 @@ def bench_recall_cmd(dataset: Path | None, configs: tuple[Path, ...], out: Path,
 @bench_grp.command("explore")
 @click.argument("configs", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", "out", required=True, type=click.Path(path_type=Path))
-@click.option("--method", "methods", multiple=True, metavar="'LABEL[: KEY=VALUE ...]'",
-              help="a compared method: a label and the overrides that make it (repeat; default: the configs as they are)")
-@click.option("--starts", default=2, show_default=True, help="start points per venue (environment robot.start_choice)")
+@click.option("--method", "methods", multiple=True, metavar="NAME|FILE.yaml|'LABEL: KEY=VALUE ...'",
+              help="a compared method: a preset (`sigframe methods`), a preset file, or a label and the overrides "
+              "that make it (repeat; default: the configs as they are)")
+@click.option("--starts", default=2, show_default=True, help="start points per venue (see --start-param)")
+@click.option("--start-param", default="environment.params.robot.start_choice", show_default=True,
+              help="the config key that picks a start point ('' for an environment without start points)")
 @click.option("--trials", default=3, show_default=True, help="seeded trials per start point")
 @click.option("--workers", default=1, show_default=True, help="local worker processes")
 @click.option("--executor", type=click.Choice(["local", "ray"]), default="local", show_default=True)
@@ -313,20 +356,21 @@ def bench_recall_cmd(dataset: Path | None, configs: tuple[Path, ...], out: Path,
 @click.option("--report", "report", type=click.Path(path_type=Path), default=None,
               help="folder for table.md, results.json and the figures (default: OUT); sweeps sharing OUT share trials")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="applied to every trial")
-def bench_explore_cmd(configs: tuple[Path, ...], out: Path, methods: tuple[str, ...], starts: int, trials: int,
-                      workers: int, executor: str, address: str | None, title: str, report: Path | None,
+def bench_explore_cmd(configs: tuple[Path, ...], out: Path, methods: tuple[str, ...], starts: int, start_param: str,
+                      trials: int, workers: int, executor: str, address: str | None, title: str, report: Path | None,
                       overrides: tuple[str, ...]) -> None:
     """Tables III-IV: METHODS x venue CONFIGS x start points x trials, with the oracle tour.
 
     Resumes finished trials; a crashing trial is reported and the sweep goes on.
     """
-    from .harness.explore import Method, plan_trials, run_sweep, write_report
+    from .harness.explore import plan_trials, run_sweep, write_report
+    from .harness.methods import Method
 
     parsed = [Method.parse(m) for m in methods] or [Method("as-configured")]
     for cfg in configs:  # fail early on a bad config or override, not in a worker
         for m in parsed:
             load_config(cfg, [*overrides, *m.overrides])
-    plan = plan_trials(list(configs), parsed, starts, trials, out, overrides)
+    plan = plan_trials(list(configs), parsed, starts, trials, out, overrides, start_param or None)
     results = run_sweep(plan, workers, executor, address,
                         progress=lambda done, total: click.echo(f"trial {done}/{total} done", err=True))
     report = report or out

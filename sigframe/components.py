@@ -8,7 +8,8 @@ extend the interface's ``Params`` (``INTERFACES`` maps each kind to its class).
 from __future__ import annotations
 
 import abc
-from typing import ClassVar, Collection, Sequence
+from collections.abc import Collection, Sequence
+from typing import ClassVar
 
 import numpy as np
 from pydantic import Field
@@ -18,8 +19,7 @@ from .mapping import OccupancyGrid
 from .registry import Component, Kind, Params
 from .signage import Match, TextEvidence, TextInstance
 from .truth import TruthProvider
-from .types import (Frontier, Goal, Observation, PathCommand, Pose2D, RobotSpec, TextRegion, VelocityCommand,
-                    Viewpoint)
+from .types import Frontier, Goal, Observation, PathCommand, Pose2D, RobotSpec, TextRegion, VelocityCommand, Viewpoint
 from .venue.model import VenueMap
 from .venue.topology import LandmarkRoute
 

@@ -15,9 +15,10 @@ where there is one, the dotted path and the reason.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
@@ -41,37 +42,29 @@ class RunSection(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    seed: int = Field(0, description="seed of every random choice of the episode")
-    max_sim_time_s: float = Field(
-        600.0, gt=0, description="the episode stops at this simulated time (s)"
-    )
+    seed: int = Field(0, ge=0, le=2**32 - 1, description="seed of every random choice of the episode")
+    max_sim_time_s: float = Field(600.0, gt=0, le=86400, description="the episode stops at this simulated time (s)")
     out_dir: Path | None = Field(None, description="where outputs go (the CLI's --out wins)")
-    step_s: float = Field(1.0, gt=0, description="simulated seconds between observations (perception rate)")
-    perception_period_s: float = Field(1.0, gt=0, description="simulated seconds between spotter runs")
-    replan_s: float = Field(2.0, gt=0, description="fixed replanning period (paper: a fixed replan rate)")
-    viewpoint_distance_m: float = Field(3.0, gt=0, description="viewpoints stand this far in front of a sign")
-    viewpoint_min_score: float = Field(0.5, description="text instances scoring this much get a viewpoint")
-    confirm_score: float | None = Field(
-        None, description="a sign recognised with this score needs no viewpoint (null: the recognizer's gamma_recall, "
+    step_s: float = Field(1.0, gt=0, le=2.0, description="simulated seconds between observations (perception rate)")
+    perception_period_s: float = Field(1.0, gt=0, le=60, description="simulated seconds between spotter runs")
+    replan_s: float = Field(2.0, gt=0, le=60, description="fixed replanning period (paper: a fixed replan rate)")
+    viewpoint_distance_m: float = Field(3.0, gt=0, le=20, description="viewpoints stand this far in front of a sign")
+    viewpoint_min_score: float = Field(0.5, ge=-1, le=1, description="text instances scoring this much get a viewpoint")
+    confirm_score: float | None = Field(None, ge=-1, le=1, description="a sign recognised with this score needs no viewpoint (null: the recognizer's gamma_recall, "
         "i.e. every recognised landmark is done)")
-    stuck_limit: int = Field(15, ge=1, description="consecutive planning failures before stopping as stuck")
-    unrestricted_accept: float | None = Field(
-        0.85, description="accept a match outside the h-hop candidates at this score (null: Eq. 1 strictly)")
-    candidate_radius_m: float | None = Field(
-        15.0, gt=0, description="once the venue map is aligned, landmarks predicted this close to a sign are "
+    stuck_limit: int = Field(15, ge=1, le=10_000, description="consecutive planning failures before stopping as stuck")
+    unrestricted_accept: float | None = Field(0.85, ge=-1, le=1, description="accept a match outside the h-hop candidates at this score (null: Eq. 1 strictly)")
+    candidate_radius_m: float | None = Field(15.0, gt=0, le=500, description="once the venue map is aligned, landmarks predicted this close to a sign are "
         "candidates too (Eq. 1 'based on the robot's real-time location'; null: h-hop only)")
-    subgoal_patience_s: float | None = Field(
-        60.0, gt=0, description="a next landmark not recognised this long after the robot came within 8 m of "
+    subgoal_patience_s: float | None = Field(60.0, gt=0, le=86400, description="a next landmark not recognised this long after the robot came within 8 m of "
         "where the aligned map puts it is passed over until the rest of the route is done (null: never)")
-    subgoal_max_std_m: float | None = Field(
-        None, gt=0, description="steer toward the next landmark (Eq. 3) only when the aligned map puts it within "
+    subgoal_max_std_m: float | None = Field(None, gt=0, le=1000, description="steer toward the next landmark (Eq. 3) only when the aligned map puts it within "
         "this standard deviation (alignment.prediction_std), else explore by information gain; null, the "
         "default: always (10 m cost scene2 signs in the README's sweep)")
-    landmark_sigma_m: float = Field(
-        3.0, gt=0, description="how far a recognised sign's position is taken to be from where the venue map's "
+    landmark_sigma_m: float = Field(3.0, gt=0, le=100, description="how far a recognised sign's position is taken to be from where the venue map's "
         "distorted similarity puts it (the floor of the fit's rms in subgoal_max_std_m)")
-    switch_margin: float = Field(1.0, ge=0, description="a new goal must beat the current one by this utility")
-    safety_margin_m: float = Field(0.25, ge=0, description="paths keep this much more than the robot radius from walls")
+    switch_margin: float = Field(1.0, ge=0, le=100, description="a new goal must beat the current one by this utility")
+    safety_margin_m: float = Field(0.25, ge=0, le=2, description="paths keep this much more than the robot radius from walls")
 
 
 class ControlSection(BaseModel):
@@ -131,7 +124,7 @@ class PipelineConfig:
     data: dict[str, Any]  # the tree after overrides, as validated
     components: Mapping[Kind, ResolvedComponent]
     run: RunSection
-    control: ControlSection = ControlSection()
+    control: ControlSection = field(default_factory=ControlSection)
 
     def component(self, kind: Kind | str) -> ResolvedComponent:
         kind = Kind(kind)

@@ -18,9 +18,10 @@ import importlib.metadata
 import inspect
 import json
 import logging
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar, Iterable, Iterator
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import pluggy
 from pydantic import BaseModel, ConfigDict
@@ -145,7 +146,7 @@ def content_digest(path: Path) -> str:
     return _digest_cached(str(path.resolve()), stamp)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _distribution_version(module: str) -> str:
     top = module.split(".")[0]
     dists = importlib.metadata.packages_distributions().get(top, [])
@@ -180,7 +181,7 @@ class ComponentInfo:
 
     def params_schema(self) -> list[dict[str, Any]]:
         """Each param's dotted name, type, default and description (nested models flattened)."""
-        return _schema_rows(self.cls.Params, "")
+        return schema_rows(self.cls.Params, "")
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -345,7 +346,7 @@ def build_registry(
             seen.add(label)
             try:
                 plugins.append((label, ep.load()))
-            except Exception as err:  # noqa: BLE001 - any import error is the plugin's
+            except Exception as err:
                 registry.load_failures.append(LoadFailure(label, f"{type(err).__name__}: {err}"))
     for i, mod in enumerate(extra_plugins):
         plugins.append((getattr(mod, "__name__", f"plugin-{i}"), mod))
@@ -365,7 +366,7 @@ def build_registry(
             registry._current_plugin = label
             try:
                 impl.function(registry=registry)
-            except Exception as err:  # noqa: BLE001
+            except Exception as err:
                 registry.load_failures.append(LoadFailure(label, f"{type(err).__name__}: {err}"))
     registry._current_plugin = "<direct>"
     for failure in registry.load_failures:
@@ -389,12 +390,13 @@ def _entry_point_label(ep: importlib.metadata.EntryPoint) -> str:
     return f"{dist.name}:{ep.name}" if dist is not None else ep.name
 
 
-def _schema_rows(model: type[BaseModel], prefix: str) -> list[dict[str, Any]]:
+def schema_rows(model: type[BaseModel], prefix: str = "") -> list[dict[str, Any]]:
+    """Each field's dotted name, type, default, bounds and description (nested models flattened)."""
     rows = []
     for pname, f in model.model_fields.items():
         ann = f.annotation
         if inspect.isclass(ann) and issubclass(ann, BaseModel):
-            rows.extend(_schema_rows(ann, f"{prefix}{pname}."))
+            rows.extend(schema_rows(ann, f"{prefix}{pname}."))
             continue
         default = None if f.is_required() else f.get_default(call_default_factory=True)
         rows.append(
@@ -403,10 +405,25 @@ def _schema_rows(model: type[BaseModel], prefix: str) -> list[dict[str, Any]]:
                 "type": _type_name(ann),
                 "default": _jsonable(default),
                 "required": f.is_required(),
+                "bounds": field_bounds(f),
                 "description": f.description or "",
             }
         )
     return rows
+
+
+_BOUND_SYMBOLS = (("ge", ">="), ("gt", ">"), ("le", "<="), ("lt", "<"))
+
+
+def field_bounds(f: Any) -> str:
+    """A field's numeric bounds as text, e.g. ``> 0, <= 2.0`` ('' when it has none)."""
+    parts = []
+    for meta in f.metadata:
+        for attr, symbol in _BOUND_SYMBOLS:
+            value = getattr(meta, attr, None)
+            if value is not None:
+                parts.append(f"{symbol} {value:g}" if isinstance(value, (int, float)) else f"{symbol} {value}")
+    return ", ".join(parts)
 
 
 def _type_name(annotation: Any) -> str:

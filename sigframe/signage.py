@@ -14,9 +14,10 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Collection, Iterable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -133,7 +134,7 @@ def read_prior_entry(path: Path, key: str, name: str) -> PriorEntry | None:
     None for an entry that records "no text in these priors"; ValueError for a bad file."""
     with np.load(path, allow_pickle=False) as data:
         if str(data["key"]) != key or str(data["name"]) != name:
-            raise ValueError(f"holds {str(data['name'])!r} under key {str(data['key'])}, not {name!r} under {key}")
+            raise ValueError(f"holds {str(data['name'])!r} under key {data['key']!s}, not {name!r} under {key}")
         features, probs = data["features"], data["char_probs"]
     if features.ndim != 2 or probs.ndim != 2 or len(features) != len(probs):
         raise ValueError(f"features {features.shape} and char_probs {probs.shape} do not match")

@@ -132,8 +132,8 @@ def test_missing_required_param_and_unknown_section_reported_together(tmp_path):
     with pytest.raises(ConfigError) as err:
         load_config(p)
     lines = str(err.value).splitlines()
-    assert any("run.speed: unknown key; allowed: seed, max_sim_time_s, out_dir" in l for l in lines)
-    assert any(l.startswith(f"{p}:3: planer: unknown key") and "planner" in l for l in lines)
+    assert any("run.speed: unknown key; allowed: seed, max_sim_time_s, out_dir" in line for line in lines)
+    assert any(line.startswith(f"{p}:3: planer: unknown key") and "planner" in line for line in lines)
 
 
 def test_required_param_missing(tmp_path):

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from sigframe import default_registry
+from sigframe.agent import place_viewpoint
 from sigframe.alignment import Similarity2D, venue_to_right_handed
 from sigframe.mapping import FREE, OCCUPIED, OccupancyGrid
-from sigframe.agent import place_viewpoint
 from sigframe.types import Frontier, Pose2D, Viewpoint
 
 REG = default_registry()
@@ -172,8 +172,9 @@ def test_path_planners_find_a_path_and_report_none(name):
 
 
 def _episode_cfg(tmp_path, *overrides):
-    from sigframe.config import load_config
     from conftest import REPO
+
+    from sigframe.config import load_config
 
     return load_config(REPO / "examples" / "explore-scene1.yaml", list(overrides))
 
@@ -234,9 +235,10 @@ def test_run_needs_every_stage(tmp_path, cli):
 
 def test_episode_with_a_landmark_that_is_not_in_the_world_ends(tmp_path):
     """The venue map lists a shop that is not there (an unreachable landmark): no hang, a stop reason."""
+    from conftest import REPO
+
     from sigframe.config import load_config
     from sigframe.harness.run import run_episode
-    from conftest import REPO
 
     cfg = load_config(REPO / "examples" / "explore-scene1.yaml", [
         "environment.params.world={source: procedural, shops: 4, seed: 2, pedestrians: 0}",
@@ -322,6 +324,7 @@ def test_ray_executor_gives_the_local_results(tmp_path):
     """The Ray path (a local Ray instance: Ray 2.60 has no local_mode) matches local processes trial for trial."""
     pytest.importorskip("ray")
     from conftest import REPO
+
     from sigframe.harness.explore import Method, plan_trials, run_sweep
 
     cfg = REPO / "examples" / "explore-scene1.yaml"
@@ -514,8 +517,8 @@ def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
 
 
 def test_explored_fraction_counts_known_free_floor():
-    from sigframe.mapping import FREE
     from sigframe.harness.oracle import explored_fraction
+    from sigframe.mapping import FREE
 
     truth = _two_shop_truth()
     grid = OccupancyGrid.empty((-1.0, -6.0, 31.0, 11.0), 0.1)
@@ -525,3 +528,50 @@ def test_explored_fraction_counts_known_free_floor():
     # walkable floor west of x = 15 (less Gamma, 3 x 4 m, and the west half of Alpha, 3 x 4 m) over all of it (less 48 m^2 of shops)
     expected = (15 * 15 - 12 - 12) / (30 * 15 - 24 - 12 - 12)
     assert explored_fraction(truth, grid) == pytest.approx(expected, abs=0.02)
+
+
+def test_the_agent_runs_without_ground_truth(tmp_path):
+    """A replay- or robot-like environment has no truth: the same agent runs, the truth-free metrics come out."""
+    from conftest import REPO
+    from sigframe_plugins.environments.sim_mall import SimMall
+
+    from sigframe import hookimpl
+    from sigframe.config import read_yaml, resolve_config
+    from sigframe.harness.run import run_episode
+    from sigframe.registry import build_registry
+
+    class BlindMall(SimMall):
+        """The simulated mall with its truth withheld, as a recorded bag or a robot would be."""
+
+        name = "blind-mall"
+
+        def ground_truth(self):
+            return None
+
+        def truth(self):
+            raise AssertionError("the episode read ground truth")
+
+        def true_pose(self):
+            raise AssertionError("the episode read the true pose")
+
+    registry = build_registry()
+    registry.add(BlindMall)
+    data, _ = read_yaml(REPO / "examples" / "explore-scene1.yaml")
+    data["environment"]["name"] = "blind-mall"
+    data["run"]["max_sim_time_s"] = 25
+    cfg = resolve_config(data, registry)
+    steps = []
+
+    class Counter:
+        @hookimpl
+        def sigframe_episode_step(self, episode, step):
+            steps.append(step.t)
+
+    metrics = run_episode(cfg, tmp_path / "blind", show_progress=False, observers=[Counter()])
+    assert metrics["stop_reason"] == "time_limit" and metrics["sim_time_s"] >= 25
+    assert metrics["signs_total"] is None and metrics["signs_recognized"] is None and metrics["coverage"] is None
+    assert metrics["landmarks_on_map"] == 4 and isinstance(metrics["landmarks_recognized"], list)
+    assert metrics["path_length_m"] > 3.0  # from odometry
+    assert len(steps) == len(json.loads((tmp_path / "blind" / "trajectory.json").read_text())["trajectory"])
+    assert json.loads((tmp_path / "blind" / "metrics.json").read_text())["stop_reason"] == "time_limit"
+    assert (tmp_path / "blind" / "trajectory.png").stat().st_size > 10_000  # drawn over the robot's own map

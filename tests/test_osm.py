@@ -39,7 +39,7 @@ def test_centroid_is_metric_and_inside_room(venues):
     level = read_indoor_level(venues / "caserne.geojson", 0)
     shop = next(f for f in level.shops() if f.name == "Monoprix")
     venue = venue_from_indoor_level(level)
-    lm = next(l for l in venue.landmarks if l.name == "Monoprix")
+    lm = next(m for m in venue.landmarks if m.name == "Monoprix")
     from shapely.geometry import Point
 
     assert shop.geometry.contains(Point(lm.position))

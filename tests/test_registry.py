@@ -3,7 +3,7 @@ from __future__ import annotations
 import types
 
 import pytest
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, ValidationError
 
 from sigframe import Component, Kind, Params, build_registry, hookimpl
 from sigframe.components import Recognizer
@@ -118,11 +118,11 @@ def test_a_failing_plugin_is_reported_and_others_still_load():
 
 def test_params_are_validated_and_frozen():
     p = GoodRecognizer.Params(gamma_recall=0.5)
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError, match="gamma_recal"):
         GoodRecognizer.Params(gamma_recal=0.5)  # typo: extra keys are forbidden
     comp = GoodRecognizer(p)
     assert comp.params.gamma_recall == 0.5
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError, match="frozen"):
         comp.params.gamma_recall = 1.0
 
 

@@ -61,7 +61,7 @@ def test_caserne_world_builds_all_33_shops(venues):
 def test_procedural_world_is_seeded():
     a, b, c = make(source="procedural", shops=10, seed=3), make(source="procedural", shops=10, seed=3), make(source="procedural", shops=10, seed=4)
     try:
-        names = lambda e: [s.name for s in e.truth().shops]  # noqa: E731
+        names = lambda e: [s.name for s in e.truth().shops]
         for e in (a, b, c):
             e.reset(0)
         assert len(names(a)) == 10 and names(a) == names(b) and names(a) != names(c)
@@ -134,8 +134,8 @@ def test_signs_are_legible_close_and_head_on_and_degrade_with_distance_and_angle
     try:
         env.reset(0)
         close, n_close = _read_rate(env, 1.0, 0)
-        far, n_far = _read_rate(env, 6.0, 0)
-        oblique, n_obl = _read_rate(env, 1.0, 72)
+        far, _n_far = _read_rate(env, 6.0, 0)
+        oblique, _n_obl = _read_rate(env, 1.0, 72)
         assert n_close >= 8
         assert close >= 0.5, close  # PP-OCR reads most generated signs up close
         assert far < close and oblique < close, (close, far, oblique)
@@ -175,7 +175,7 @@ def test_pedestrians_walk_and_are_seen_by_lidar():
         a, b = ped.position(0.0), ped.position(2.0)
         assert math.hypot(b[0] - a[0], b[1] - a[1]) > 1.0
         # stand 3 m from the pedestrian, with a line of sight, and scan
-        x, y, heading = ped.position(0.0)
+        x, y, _heading = ped.position(0.0)
         for ang in np.linspace(0, 2 * math.pi, 12, endpoint=False):
             rx, ry = x + 3 * math.cos(ang), y + 3 * math.sin(ang)
             if world.clearance(rx, ry) > 0.5:

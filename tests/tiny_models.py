@@ -46,7 +46,13 @@ def tiny_clip(folder: Path) -> Path:
 
 def tiny_chinese_clip(folder: Path) -> Path:
     import torch
-    from transformers import BertTokenizer, ChineseCLIPConfig, ChineseCLIPImageProcessor, ChineseCLIPModel, ChineseCLIPProcessor
+    from transformers import (
+        BertTokenizer,
+        ChineseCLIPConfig,
+        ChineseCLIPImageProcessor,
+        ChineseCLIPModel,
+        ChineseCLIPProcessor,
+    )
 
     torch.manual_seed(0)
     folder.mkdir(parents=True, exist_ok=True)

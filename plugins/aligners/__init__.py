@@ -110,12 +110,12 @@ class MagsacAligner(Aligner):
     name: ClassVar[str] = "magsac"
 
     class Params(Params):
-        sigma_max_m: float = Field(6.0, gt=0, description="largest noise scale marginalised over (m)")
-        inlier_m: float = Field(6.0, gt=0, description="residual threshold reported as inliers (m)")
-        max_hypotheses: int = Field(2000, ge=1)
-        min_spread_m: float = Field(1.0, gt=0, description="world landmarks closer than this are degenerate")
+        sigma_max_m: float = Field(6.0, gt=0, le=100, description="largest noise scale marginalised over (m)")
+        inlier_m: float = Field(6.0, gt=0, le=100, description="residual threshold reported as inliers (m)")
+        max_hypotheses: int = Field(2000, ge=1, le=1_000_000)
+        min_spread_m: float = Field(1.0, gt=0, le=1000, description="world landmarks closer than this are degenerate")
         icp: bool = Field(False, description="refine with ICP against every observed text instance (not yet evaluated in episodes)")
-        seed: int = 0
+        seed: int = Field(0, ge=0, le=2**32 - 1)
 
     def _weights(self, r: np.ndarray) -> np.ndarray:
         # marginalise a Gaussian inlier model over sigma in (0, sigma_max]: w(r) = mean_k exp(-r^2 / 2 s_k^2)
@@ -160,8 +160,8 @@ class RansacAligner(Aligner):
     name: ClassVar[str] = "ransac"
 
     class Params(Params):
-        threshold_m: float = Field(6.0, gt=0, description="RANSAC reprojection threshold (m)")
-        min_spread_m: float = Field(1.0, gt=0)
+        threshold_m: float = Field(6.0, gt=0, le=100, description="RANSAC reprojection threshold (m)")
+        min_spread_m: float = Field(1.0, gt=0, le=1000)
         icp: bool = Field(False, description="refine with ICP against every observed text instance (not yet evaluated in episodes)")
 
     def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy=None, observed_xy=None) -> Similarity2D | None:

@@ -35,10 +35,10 @@ class GridFrontiers(FrontierDetector):
     name: ClassVar[str] = "grid"
 
     class Params(Params):
-        min_cluster_cells: int = Field(8, ge=1)
-        gain_radius_m: float = Field(3.0, gt=0)
-        min_gain_m2: float = Field(1.0, ge=0, description="frontiers with less unknown area around are dropped")
-        clearance_m: float = Field(0.35, ge=0)
+        min_cluster_cells: int = Field(8, ge=1, le=100_000)
+        gain_radius_m: float = Field(3.0, gt=0, le=50)
+        min_gain_m2: float = Field(1.0, ge=0, le=10_000, description="frontiers with less unknown area around are dropped")
+        clearance_m: float = Field(0.35, ge=0, le=5)
 
     def detect(self, grid: OccupancyGrid, pose: Pose2D) -> list[Frontier]:
         p = self.params
@@ -89,14 +89,14 @@ class RrtFrontiers(FrontierDetector):
     name: ClassVar[str] = "rrt"
 
     class Params(Params):
-        global_eta_m: float = Field(3.0, gt=0, description="global tree growth step")
-        local_eta_m: float = Field(1.0, gt=0, description="local tree growth step")
-        iterations: int = Field(400, ge=10, description="samples per tree per call")
-        local_radius_m: float = Field(12.0, gt=0)
-        merge_radius_m: float = Field(1.5, gt=0)
-        gain_radius_m: float = Field(3.0, gt=0)
-        min_gain_m2: float = Field(1.0, ge=0)
-        seed: int = 0
+        global_eta_m: float = Field(3.0, gt=0, le=100, description="global tree growth step")
+        local_eta_m: float = Field(1.0, gt=0, le=50, description="local tree growth step")
+        iterations: int = Field(400, ge=10, le=1_000_000, description="samples per tree per call")
+        local_radius_m: float = Field(12.0, gt=0, le=500)
+        merge_radius_m: float = Field(1.5, gt=0, le=50)
+        gain_radius_m: float = Field(3.0, gt=0, le=50)
+        min_gain_m2: float = Field(1.0, ge=0, le=10_000)
+        seed: int = Field(0, ge=0, le=2**32 - 1)
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import logging
-from typing import ClassVar, Sequence
+from collections.abc import Sequence
+from typing import ClassVar
 
 import cv2
 import numpy as np
@@ -88,10 +89,10 @@ class Ovir3dFusion(Fusion):
 
     class Params(Params):
         gamma_s: float = Field(0.5, ge=-1, le=1, description="Table I gamma_s: feature cosine threshold")
-        gamma_d: float = Field(3.0, gt=0, description="Table I gamma_d: centroid distance threshold (m)")
-        merge_every: int = Field(10, ge=1, description="frames between bank-wide merges")
-        stale_s: float = Field(60.0, gt=0, description="single-view instances older than this are dropped")
-        min_region_px: float = Field(120.0, ge=0, description="regions smaller than this (px^2) are ignored")
+        gamma_d: float = Field(3.0, gt=0, le=50, description="Table I gamma_d: centroid distance threshold (m)")
+        merge_every: int = Field(10, ge=1, le=10_000, description="frames between bank-wide merges")
+        stale_s: float = Field(60.0, gt=0, le=86400, description="single-view instances older than this are dropped")
+        min_region_px: float = Field(120.0, ge=0, le=1e6, description="regions smaller than this (px^2) are ignored")
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)
@@ -169,7 +170,7 @@ class SingleViewFusion(Fusion):
     name: ClassVar[str] = "single-view"
 
     class Params(Params):
-        min_region_px: float = Field(120.0, ge=0)
+        min_region_px: float = Field(120.0, ge=0, le=1e6)
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)

@@ -143,7 +143,7 @@ class SynthGenerator(Generator):
     class Params(Params):
         variants: int = Field(6, ge=1, le=32, description="prior images per name")
         size_px: int = Field(64, ge=16, le=256)
-        seed: int = Field(0)
+        seed: int = Field(0, ge=0, le=2**32 - 1)
 
     def fingerprint_inputs(self) -> list[Path]:
         return _prior_font_files()
@@ -214,10 +214,10 @@ class DiffusersGenerator(Generator):
         prompt: str = Field("a sign of a store with {} written on it")
         prompt_cjk: str = Field("一个店铺标识，写着“{}”", description="the paper's Chinese prompt")
         images_per_name: int = Field(4, ge=1, le=32)
-        steps: int = Field(20, ge=1)
-        guidance_scale: float = Field(7.5, ge=0)
-        size_px: int = Field(512, ge=16, description="image height and width (a multiple of 8)")
-        seed: int = 0
+        steps: int = Field(20, ge=1, le=1000)
+        guidance_scale: float = Field(7.5, ge=0, le=50)
+        size_px: int = Field(512, ge=16, le=2048, description="image height and width (a multiple of 8)")
+        seed: int = Field(0, ge=0, le=2**32 - 1)
         device: str = Field("cpu", description="cpu, cuda, cuda:0, ...")
 
     @functools.cached_property

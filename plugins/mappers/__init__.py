@@ -30,15 +30,15 @@ class LogOddsMapper(Mapper):
 
     class Params(Params):
         resolution: float = Field(0.1, gt=0.01, le=1.0, description="cell size (m)")
-        extent_m: float = Field(260.0, gt=10, description="side of the square map around the start")
-        z_min: float = Field(0.15, description="lowest obstacle height above the floor (m)")
-        z_max: float = Field(2.0, description="highest obstacle height: the robot's clearance (m)")
-        max_range_m: float = Field(25.0, gt=0, description="range used for mapping")
-        l_free: float = Field(-0.4, description="log-odds update of a free cell")
-        l_occ: float = Field(0.85, description="log-odds update of an occupied cell")
-        l_min: float = Field(-2.0)
-        l_max: float = Field(3.5)
-        azimuth_bins: int = Field(720, ge=90)
+        extent_m: float = Field(260.0, gt=10, le=5000, description="side of the square map around the start")
+        z_min: float = Field(0.15, ge=-5, le=5, description="lowest obstacle height above the floor (m)")
+        z_max: float = Field(2.0, ge=-5, le=20, description="highest obstacle height: the robot's clearance (m)")
+        max_range_m: float = Field(25.0, gt=0, le=300, description="range used for mapping")
+        l_free: float = Field(-0.4, ge=-10, lt=0, description="log-odds update of a free cell")
+        l_occ: float = Field(0.85, gt=0, le=10, description="log-odds update of an occupied cell")
+        l_min: float = Field(-2.0, ge=-50, lt=0)
+        l_max: float = Field(3.5, gt=0, le=50)
+        azimuth_bins: int = Field(720, ge=90, le=36_000)
         temporal_consistency: bool = Field(True, description="drop obstacle points the previous scan did not see")
 
     def __init__(self, params=None, *, robot=None) -> None:

@@ -60,8 +60,8 @@ class GridAStar(PathPlanner):
 
     class Params(Params):
         allow_unknown: bool = Field(True, description="plan through unknown cells (at extra cost)")
-        unknown_cost: float = Field(3.0, ge=1, description="cost of an unknown cell relative to a free one")
-        snap_m: float = Field(1.5, ge=0, description="start/goal moved to the nearest traversable cell within this")
+        unknown_cost: float = Field(3.0, ge=1, le=1000, description="cost of an unknown cell relative to a free one")
+        snap_m: float = Field(1.5, ge=0, le=20, description="start/goal moved to the nearest traversable cell within this")
 
     def plan(self, grid, start, goal, robot_radius):
         from skimage.graph import MCP_Geometric
@@ -96,8 +96,8 @@ class OmplInformedRRTStar(PathPlanner):
     class Params(Params):
         time_budget_s: float = Field(0.15, gt=0, le=5.0, description="planning time per call")
         allow_unknown: bool = Field(True)
-        snap_m: float = Field(1.5, ge=0)
-        range_m: float = Field(0.0, ge=0, description="RRT* step; 0: OMPL's default")
+        snap_m: float = Field(1.5, ge=0, le=20)
+        range_m: float = Field(0.0, ge=0, le=100, description="RRT* step; 0: OMPL's default")
 
     def plan(self, grid, start, goal, robot_radius):
         from ompl import base as ob

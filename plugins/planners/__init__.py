@@ -6,7 +6,7 @@ import math
 from typing import ClassVar
 
 import numpy as np
-from pydantic import Field
+from pydantic import ConfigDict, Field
 
 from sigframe import hookimpl
 from sigframe.components import Planner
@@ -29,13 +29,13 @@ def hysteresis(p: np.ndarray, f: np.ndarray, mu_gain: float, mu_radius: float) -
 
 
 class TableIParams(Params):
-    eta: float = Field(0.1, ge=0, description="Table I eta: weight of the navigation cost")
-    lambda_: float = Field(5.0, ge=0, alias="lambda", description="Table I lambda: weight of the heuristic")
-    mu_gain: float = Field(5.0, ge=1, description="Table I mu_gain: hysteresis gain")
-    mu_radius: float = Field(10.0, ge=0, description="Table I mu_radius (m)")
-    gain_norm_m2: float = Field(28.3, gt=0, description="information gain that counts as 1 (a 3 m disc)")
+    eta: float = Field(0.1, ge=0, le=100, description="Table I eta: weight of the navigation cost")
+    lambda_: float = Field(5.0, ge=0, alias="lambda", le=1000, description="Table I lambda: weight of the heuristic")
+    mu_gain: float = Field(5.0, ge=1, le=100, description="Table I mu_gain: hysteresis gain")
+    mu_radius: float = Field(10.0, ge=0, le=1000, description="Table I mu_radius (m)")
+    gain_norm_m2: float = Field(28.3, gt=0, le=10_000, description="information gain that counts as 1 (a 3 m disc)")
 
-    model_config = {**Params.model_config, "populate_by_name": True}
+    model_config = ConfigDict(**Params.model_config, populate_by_name=True)
 
 
 class _DistanceCostPlanner(Planner):
@@ -58,9 +58,8 @@ class SignageAwarePlanner(_DistanceCostPlanner):
     name: ClassVar[str] = "signage-aware"
 
     class Params(TableIParams):
-        beta: float = Field(9.0, ge=0, description="Table I beta: exploration-exploitation balance")
-        near_subgoal_m: float = Field(
-            0.0, ge=0, description="within this of the predicted landmark, score frontiers by information gain "
+        beta: float = Field(9.0, ge=0, le=1000, description="Table I beta: exploration-exploitation balance")
+        near_subgoal_m: float = Field(0.0, ge=0, le=1000, description="within this of the predicted landmark, score frontiers by information gain "
             "instead of its direction (beyond the paper; 0, the default: Eq. 3 everywhere)")
 
     def frontier_utility(self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None) -> float:
@@ -98,7 +97,7 @@ class RrtExplorationPlanner(_DistanceCostPlanner):
     name: ClassVar[str] = "rrt-exploration"
 
     class Params(TableIParams):
-        beta: float = Field(9.0, ge=0, description="unused: kept so configs can switch planners")
+        beta: float = Field(9.0, ge=0, le=1000, description="unused: kept so configs can switch planners")
 
     def select(self, pose, frontiers, viewpoints, subgoal_xy):
         q = self.params

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import logging
 import unicodedata
-from typing import ClassVar, Collection, Sequence
+from collections.abc import Collection, Sequence
+from typing import ClassVar
 
 import numpy as np
 from pydantic import Field
@@ -13,7 +14,6 @@ from rapidfuzz.distance import Levenshtein
 from sigframe import hookimpl
 from sigframe.components import Generator, Recognizer, Spotter
 from sigframe.errors import InputError
-from sigframe.registry import Params
 from sigframe.signage import Match, PriorPool, TextEvidence, restrict, top_k
 
 log = logging.getLogger(__name__)

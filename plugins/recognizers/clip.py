@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Collection, Sequence
 from pathlib import Path
-from typing import ClassVar, Collection, Sequence
+from typing import ClassVar
 
 import numpy as np
 from pydantic import Field
 
 from sigframe.components import Generator, Recognizer, Spotter
 from sigframe.errors import InputError
-from sigframe.registry import Params
 from sigframe.signage import Match, TextEvidence, restrict, top_k
 
 

@@ -62,15 +62,15 @@ class PPOCRSpotter(Spotter):
     name: ClassVar[str] = "ppocr"
 
     class Params(Params):
-        det_limit_side_len: int = Field(512, ge=320, description="longest side fed to the detector (512: best recall and speed on the simulated bench)")
+        det_limit_side_len: int = Field(512, ge=320, le=4096, description="longest side fed to the detector (512: best recall and speed on the simulated bench)")
         det_limit_type: str = Field("max", pattern="^(max|min)$")
         det_thresh: float = Field(0.3, ge=0, le=1, description="DB binarisation threshold")
         det_box_thresh: float = Field(0.5, ge=0, le=1, description="DB box score threshold")
-        unclip_ratio: float = Field(1.6, gt=0)
-        min_height_px: float = Field(8.0, ge=1, description="regions thinner than this are ignored")
-        max_regions: int = Field(48, ge=1, description="largest regions kept per frame")
-        rec_batch: int = Field(8, ge=1)
-        threads: int = Field(2, ge=1, description="onnxruntime intra-op threads")
+        unclip_ratio: float = Field(1.6, gt=0, le=10)
+        min_height_px: float = Field(8.0, ge=1, le=200, description="regions thinner than this are ignored")
+        max_regions: int = Field(48, ge=1, le=1000, description="largest regions kept per frame")
+        rec_batch: int = Field(8, ge=1, le=256)
+        threads: int = Field(2, ge=1, le=256, description="onnxruntime intra-op threads")
         det_precision: Literal["fp32", "int8"] = Field(
             "fp32", description="int8: the detector quantised after training (cached; calibration below)")
         det_calibration_dir: Path | None = Field(
@@ -88,7 +88,13 @@ class PPOCRSpotter(Spotter):
         self._det, self._rec, self._chars = _sessions(p.threads, self._det_model)
 
     def _detector_model(self) -> Path:
-        from .int8 import calibration_files, digest, quantized_detector, read_calibration_images, synthetic_calibration_images
+        from .int8 import (
+            calibration_files,
+            digest,
+            quantized_detector,
+            read_calibration_images,
+            synthetic_calibration_images,
+        )
 
         p = self.params
         source = _models() / "PP-OCRv6_det_small.onnx"

@@ -15,13 +15,13 @@ from __future__ import annotations
 import hashlib
 import logging
 import tempfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Sequence
 
 import numpy as np
 
-from sigframe.errors import InputError
 from sigframe.cache import cache_dir, cached_file
+from sigframe.errors import InputError
 
 log = logging.getLogger(__name__)
 
@@ -115,7 +115,13 @@ def _quantize(model: Path, images: Sequence[np.ndarray], preprocess: Callable[[n
               out: Path) -> None:
     import onnx
     from onnx import version_converter
-    from onnxruntime.quantization import CalibrationDataReader, QuantFormat, QuantType, quant_pre_process, quantize_static
+    from onnxruntime.quantization import (
+        CalibrationDataReader,
+        QuantFormat,
+        QuantType,
+        quant_pre_process,
+        quantize_static,
+    )
 
     class Reader(CalibrationDataReader):
         def __init__(self) -> None:

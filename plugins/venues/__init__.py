@@ -36,12 +36,10 @@ class ImageVenueReader(VenueReader):
         path: Path = Field(description="venue-map image (PNG, JPEG, ...)")
         min_score: float = Field(0.6, ge=0, le=1, description="minimum OCR confidence of a name")
         pins: bool = Field(True, description="look for map pins and place names at their tips")
-        max_label_distance: float = Field(
-            3.0, gt=0, description="largest label-to-pin gap, in text heights"
-        )
+        max_label_distance: float = Field(3.0, gt=0, le=50, description="largest label-to-pin gap, in text heights")
         keep_unpinned: bool = Field(False, description="keep names with no pin, at the label centre")
         exclude: list[str] = Field(list(DEFAULT_EXCLUDE), description="text that is never a name")
-        det_limit_side_len: int = Field(1600, ge=320, description="PP-OCR detector input size")
+        det_limit_side_len: int = Field(1600, ge=320, le=8192, description="PP-OCR detector input size")
         det_limit_type: Literal["min", "max"] = Field(
             "min", description="min: upscale the short side to det_limit_side_len (accurate on maps)"
         )
@@ -91,7 +89,7 @@ class OsmIndoorVenueReader(VenueReader):
         landmark_rooms: list[str] = Field(
             list(DEFAULT_LANDMARK_ROOMS), description="room=* values that make a named room a landmark"
         )
-        min_area_m2: float = Field(0.5, ge=0, description="rooms smaller than this are skipped")
+        min_area_m2: float = Field(0.5, ge=0, le=10_000, description="rooms smaller than this are skipped")
 
         @field_validator("level", mode="before")
         @classmethod

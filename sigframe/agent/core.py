@@ -17,8 +17,18 @@ from .goals import GoalKeeper
 from .viewpoints import sign_viewpoints
 
 if TYPE_CHECKING:
-    from ..components import (Aligner, FrontierDetector, Fusion, Generator, Mapper, PathPlanner, Planner, Recognizer,
-                              RoutePlanner, Spotter)
+    from ..components import (
+        Aligner,
+        FrontierDetector,
+        Fusion,
+        Generator,
+        Mapper,
+        PathPlanner,
+        Planner,
+        Recognizer,
+        RoutePlanner,
+        Spotter,
+    )
     from ..config import ControlSection, RunSection
     from ..venue.model import VenueMap
 

@@ -24,38 +24,21 @@ import logging
 import os
 import statistics
 import traceback
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ..episode import INTERRUPTED
 from ..errors import ConfigError
 from ..truth import require_truth
+from .methods import Method
 
 log = logging.getLogger(__name__)
 
 EXECUTORS = ("local", "ray")
 DEFAULT_START_PARAM = "environment.params.robot.start_choice"  # the simulated mall's start points
-
-
-@dataclass(frozen=True)
-class Method:
-    label: str
-    overrides: tuple[str, ...] = ()
-
-    @classmethod
-    def parse(cls, text: str) -> Method:
-        """``LABEL`` or ``LABEL: KEY=VALUE [KEY=VALUE ...]`` (overrides separated by spaces)."""
-        label, _, rest = text.partition(":")
-        label = label.strip()
-        if not label or "/" in label:
-            raise ConfigError(f"--method {text!r}: needs a label without '/' before ':' (e.g. 'baseline: planner.name=rrt-exploration')")
-        overrides = tuple(rest.split())
-        bad = [o for o in overrides if "=" not in o]
-        if bad:
-            raise ConfigError(f"--method {text!r}: overrides must be KEY=VALUE, got {', '.join(bad)}")
-        return cls(label, overrides)
 
 
 @dataclass(frozen=True)
@@ -110,7 +93,7 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         (trial.out / "oracle.json").write_text(json.dumps(oracle, ensure_ascii=False, indent=1), encoding="utf-8")
         metrics = run_episode(cfg, trial.out, show_progress=False)
         return {**trial.key, "status": "ok", "metrics": metrics, "oracle": oracle}
-    except Exception as err:  # noqa: BLE001 - a crashing trial must not stop the sweep
+    except Exception as err:
         (trial.out / "error.txt").write_text(traceback.format_exc(), encoding="utf-8")
         return {**trial.key, "status": "error", "error": f"{type(err).__name__}: {err}"}
 
@@ -152,8 +135,8 @@ def shared_oracle(cfg, folder: Path) -> dict[str, Any]:
 
 def oracle_of(cfg) -> dict[str, Any]:
     """The oracle tour of the config's environment from its start pose."""
-    from .oracle import oracle_tour
     from ..registry import Kind
+    from .oracle import oracle_tour
 
     env = cfg.components[Kind.ENVIRONMENT].build()
     try:

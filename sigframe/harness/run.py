@@ -5,9 +5,10 @@ from __future__ import annotations
 import logging
 import signal
 import sys
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterable, Iterator
+from typing import Any
 
 from ..config import PipelineConfig
 from ..episode import INTERRUPTED, Episode
@@ -51,37 +52,49 @@ def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True, reru
         from .recording import RerunRecorder
 
         watchers.append(RerunRecorder(rerun, scorer=scorer))
-    episode = Episode(cfg, observers=watchers)
-    try:
-        with _stop_on_signals(episode, handle_signals) as received:
+    with _stop_on_signals(handle_signals) as interrupt:
+        episode = Episode(cfg, observers=watchers)
+        try:
+            interrupt.episode = episode
+            if interrupt.received:  # arrived while the world and the components were being built
+                episode.request_stop(INTERRUPTED)
+            log.info("episode started: %s, seed %d", cfg.source, cfg.run.seed)
             metrics = episode.run()
-        if received:
-            metrics["signal"] = received[0].name
-        return metrics
-    finally:
-        episode.close()
+        finally:
+            episode.close()
+    if interrupt.received:
+        metrics["signal"] = interrupt.received[0].name
+    return metrics
+
+
+class _Interrupt:
+    """The signals received so far and the episode they stop."""
+
+    def __init__(self) -> None:
+        self.received: list[signal.Signals] = []
+        self.episode: Episode | None = None
+
+    def __call__(self, signum, frame) -> None:
+        sig = signal.Signals(signum)
+        if self.received:  # the second one: leave now
+            sys.stderr.write(f"\nsigframe: {sig.name} again, exiting without writing outputs\n")
+            raise SystemExit(SIGNAL_EXIT_STATUS[sig])
+        self.received.append(sig)
+        sys.stderr.write(f"\nsigframe: {sig.name}: ending the episode after this step and writing its outputs "
+                         "(again to exit at once)\n")
+        if self.episode is not None:
+            self.episode.request_stop(INTERRUPTED)
 
 
 @contextmanager
-def _stop_on_signals(episode: Episode, enabled: bool) -> Iterator[list[signal.Signals]]:
-    received: list[signal.Signals] = []
+def _stop_on_signals(enabled: bool) -> Iterator[_Interrupt]:
+    interrupt = _Interrupt()
     if not enabled:
-        yield received
+        yield interrupt
         return
-
-    def handler(signum, frame) -> None:
-        sig = signal.Signals(signum)
-        if received:  # the second one: leave now
-            sys.stderr.write(f"\nsigframe: {sig.name} again, exiting without writing outputs\n")
-            raise SystemExit(SIGNAL_EXIT_STATUS[sig])
-        received.append(sig)
-        sys.stderr.write(f"\nsigframe: {sig.name}: ending the episode after this step and writing its outputs "
-                         "(again to exit at once)\n")
-        episode.request_stop(INTERRUPTED)
-
-    previous = {sig: signal.signal(sig, handler) for sig in SIGNAL_EXIT_STATUS}
+    previous = {sig: signal.signal(sig, interrupt) for sig in SIGNAL_EXIT_STATUS}
     try:
-        yield received
+        yield interrupt
     finally:
         for sig, old in previous.items():
             signal.signal(sig, old)

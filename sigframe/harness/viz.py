@@ -8,13 +8,13 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Polygon as PolygonPatch
 
-from ..fonts import matplotlib_cjk_family  # noqa: E402
-from ..truth import WorldTruth  # noqa: E402
-from ..types import Observation, Pose2D  # noqa: E402
+from ..fonts import matplotlib_cjk_family
+from ..truth import WorldTruth
+from ..types import Observation, Pose2D
 
 
 def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, ax=None) -> Path | None:
@@ -112,9 +112,13 @@ def draw_episode(episode, metrics: dict, out: str | Path, scorer=None) -> Path:
     if truth is not None:
         xs = [p[0] for ring in truth.walkable for p in ring]
         ys = [p[1] for ring in truth.walkable for p in ring]
-    else:
-        x0, y0 = grid.origin
-        xs, ys = [x0, x0 + grid.shape[1] * grid.resolution], [y0, y0 + grid.shape[0] * grid.resolution]
+    else:  # the part of the robot's own map that is known, with a margin
+        rows, cols = grid.known_window(margin_cells=int(5 / grid.resolution))
+        rows = rows if rows.stop > rows.start else slice(0, grid.shape[0])
+        cols = cols if cols.stop > cols.start else slice(0, grid.shape[1])
+        x0, y0 = grid.origin[0] + cols.start * grid.resolution, grid.origin[1] + rows.start * grid.resolution
+        xs = [x0, grid.origin[0] + cols.stop * grid.resolution]
+        ys = [y0, grid.origin[1] + rows.stop * grid.resolution]
     aspect = (max(ys) - min(ys) + 10) / (max(xs) - min(xs) + 10)
     fig, ax = plt.subplots(figsize=(13, max(4.0, min(13.0, 13 * aspect))), dpi=110)
     if truth is not None:
@@ -122,7 +126,7 @@ def draw_episode(episode, metrics: dict, out: str | Path, scorer=None) -> Path:
         traj = np.array([(x, y) for _, x, y, _ in scorer.true_trajectory]).reshape(-1, 2) if scorer else np.zeros((0, 2))
         label = "trajectory (true)"
     else:
-        state = grid.state()
+        state = grid.state()[rows, cols]
         img = np.full(state.shape, 0.75)
         img[state == FREE], img[state == OCCUPIED] = 1.0, 0.2
         ax.imshow(img, cmap="gray", vmin=0, vmax=1, origin="lower", extent=(xs[0], xs[1], ys[0], ys[1]))

@@ -7,13 +7,13 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
+import matplotlib.pyplot as plt
+from matplotlib.patches import Polygon as PolygonPatch
 
-from ..fonts import matplotlib_cjk_family  # noqa: E402
-from ..imageio import read_image_bgr  # noqa: E402
-from .model import VenueMap  # noqa: E402
-from .topology import LandmarkRoute  # noqa: E402
+from ..fonts import matplotlib_cjk_family
+from ..imageio import read_image_bgr
+from .model import VenueMap
+from .topology import LandmarkRoute
 
 
 def draw_venue(venue: VenueMap, route: LandmarkRoute | None, out: str | Path, title: str | None = None) -> Path:
@@ -41,7 +41,7 @@ def draw_venue(venue: VenueMap, route: LandmarkRoute | None, out: str | Path, ti
         for a, b, joined in route.graph.edges(data="joined"):
             (xa, ya), (xb, yb) = pos[a], pos[b]
             ax.plot([xa, xb], [ya, yb], ls="--" if joined else "-", color="#999999", lw=1.0, zorder=3)
-        for k, (a, b) in enumerate(zip(route.order, route.order[1:])):
+        for a, b in zip(route.order, route.order[1:]):
             ax.annotate(
                 "", xy=pos[b], xytext=pos[a], zorder=4,
                 arrowprops={"arrowstyle": "-|>", "color": "#d62728", "lw": 2.0, "shrinkA": 6, "shrinkB": 6},

@@ -15,9 +15,9 @@ import logging
 import math
 import re
 import unicodedata
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import cv2
 import numpy as np
@@ -26,7 +26,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..errors import VenueMapError
 from ..imageio import read_image_bgr
-from ..ocr import OcrText, read_text, rapidocr_engine
+from ..ocr import OcrText, rapidocr_engine, read_text
 from .model import Landmark, VenueMap
 
 log = logging.getLogger(__name__)
@@ -207,7 +207,7 @@ def parse_venue_image(path: str | Path, opts: ImageMapOptions = ImageMapOptions(
     inside = [
         (t, s) for t, s in kept if any(math.dist(t.centre, p.head) < p.radius for p in pins)
     ]
-    for t, s in inside:
+    for _, s in inside:
         dropped.append(f"{s!r}: inside a map pin")
     kept = [(t, s) for t, s in kept if all(t is not u for u, _ in inside)]
 

@@ -14,9 +14,10 @@ import json
 import logging
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 import pyproj
@@ -142,7 +143,7 @@ def _indoor_polygons(data: dict[str, Any], source: str):
             continue
         try:
             g = shape(geom)
-        except Exception as err:  # noqa: BLE001 - shapely raises several types on bad coords
+        except Exception as err:
             log.warning("%s: feature %d: unreadable geometry skipped: %s", source, i, err)
             continue
         yield str(feat.get("id") or props.get("id") or f"feature/{i}"), props, g

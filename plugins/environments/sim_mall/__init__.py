@@ -37,13 +37,13 @@ class WorldParams(Params):
     )
     osm_path: Path | None = Field(None, description="OSM indoor GeoJSON (source=osm)")
     osm_level: str = Field("0", description="OSM level (source=osm)")
-    shops: int = Field(16, ge=1, description="number of shops (source=procedural)")
-    seed: int = Field(0, description="seed of the world: layout, sign styles, pedestrians")
+    shops: int = Field(16, ge=1, le=500, description="number of shops (source=procedural)")
+    seed: int = Field(0, ge=0, le=2**32 - 1, description="seed of the world: layout, sign styles, pedestrians")
     sign_images: Path | None = Field(
         None, description="folder of sign images named after shops (or with a names.csv file,name)"
     )
     distractor_rate: float = Field(0.6, ge=0, le=1, description="share of shopfronts with promo text")
-    pedestrians: int = Field(8, ge=0, description="people walking back and forth on corridors")
+    pedestrians: int = Field(8, ge=0, le=500, description="people walking back and forth on corridors")
 
     @field_validator("osm_level", mode="before")
     @classmethod
@@ -52,36 +52,36 @@ class WorldParams(Params):
 
 
 class CameraParams(Params):
-    width: int = Field(640, ge=32)
-    height: int = Field(480, ge=32)
+    width: int = Field(640, ge=32, le=4096)
+    height: int = Field(480, ge=32, le=4096)
     hfov_deg: float = Field(70.5, gt=10, lt=170, description="Table I FOV")
-    height_m: float = Field(1.1, gt=0.1, description="camera height on the robot")
+    height_m: float = Field(1.1, gt=0.1, le=3, description="camera height on the robot")
     pitch_deg: float = Field(12.0, ge=-45, le=45, description="upward tilt: shop signs hang 2-4 m high")
-    depth_min_m: float = Field(0.3, ge=0, description="RealSense D455 minimum range")
-    depth_max_m: float = Field(20.0, gt=0)
+    depth_min_m: float = Field(0.3, ge=0, le=5, description="RealSense D455 minimum range")
+    depth_max_m: float = Field(20.0, gt=0, le=100)
     depth_noise: bool = Field(True, description="D455-like noise: sigma = 0.005 z^2 (2% at 4 m)")
-    exposure: float = Field(1.0, gt=0, description="gain on the image; > 1 over-exposes bright signs")
+    exposure: float = Field(1.0, gt=0, le=10, description="gain on the image; > 1 over-exposes bright signs")
     motion_blur: bool = Field(False, description="blur along the image x axis while turning")
     dropout_rate: float = Field(0.0, ge=0, le=1, description="probability that a frame is lost")
 
 
 class LidarParams(Params):
-    channels: int = Field(16, ge=1, description="vertical channels (OS0-128 has 128)")
-    azimuth_steps: int = Field(512, ge=8)
+    channels: int = Field(16, ge=1, le=256, description="vertical channels (OS0-128 has 128)")
+    azimuth_steps: int = Field(512, ge=8, le=8192)
     vfov_deg: float = Field(90.0, ge=0, le=180, description="OS0: 90 deg")
-    max_range_m: float = Field(50.0, gt=0)
-    height_m: float = Field(0.9, gt=0)
-    range_noise_m: float = Field(0.015, ge=0, description="OS0 range precision")
+    max_range_m: float = Field(50.0, gt=0, le=300)
+    height_m: float = Field(0.9, gt=0, le=3)
+    range_noise_m: float = Field(0.015, ge=0, le=1, description="OS0 range precision")
     dropout_rate: float = Field(0.0, ge=0, le=1, description="probability that a scan is lost")
 
 
 class RobotParams(Params):
-    radius_m: float = Field(0.3, gt=0, description="Scout-mini footprint radius")
-    v_max: float = Field(0.8, gt=0, description="Table I v_linear (m/s)")
-    omega_max: float = Field(1.0, gt=0, description="angular speed limit (rad/s)")
+    radius_m: float = Field(0.3, gt=0, le=2, description="Scout-mini footprint radius")
+    v_max: float = Field(0.8, gt=0, le=5, description="Table I v_linear (m/s)")
+    omega_max: float = Field(1.0, gt=0, le=10, description="angular speed limit (rad/s)")
     start: tuple[float, float, float] | None = Field(None, description="x, y, yaw; none: the plan's start")
-    start_choice: int = Field(0, ge=0, description="0: the open spot nearest the centre; k > 0: the k-th alternative start, far from it")
-    odom_drift: float = Field(0.0, ge=0, description="odometry noise, metres per metre travelled")
+    start_choice: int = Field(0, ge=0, le=1000, description="0: the open spot nearest the centre; k > 0: the k-th alternative start, far from it")
+    odom_drift: float = Field(0.0, ge=0, le=1, description="odometry noise, metres per metre travelled")
 
 
 class VenueMapParams(Params):
@@ -89,10 +89,10 @@ class VenueMapParams(Params):
         "paper", description="paper: the real venue map of scene1/scene2; generated: a distorted drawing"
     )
     rotation_deg: float = Field(20.0, ge=0, le=180)
-    warp: float = Field(0.06, ge=0, description="smooth warp, fraction of the venue extent")
-    jitter_px: float = Field(4.0, ge=0)
+    warp: float = Field(0.06, ge=0, le=1, description="smooth warp, fraction of the venue extent")
+    jitter_px: float = Field(4.0, ge=0, le=200)
     drop_rate: float = Field(0.0, ge=0, le=1)
-    extra_labels: int = Field(0, ge=0)
+    extra_labels: int = Field(0, ge=0, le=1000)
 
 
 class SimMall(Environment):

@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import networkx as nx
 import numpy as np
@@ -265,7 +265,7 @@ def _delaunay_graph(anchors: np.ndarray) -> nx.Graph:
             for simplex in Delaunay(anchors).simplices:
                 for a, b in ((0, 1), (1, 2), (0, 2)):
                     edges.add(tuple(sorted((int(simplex[a]), int(simplex[b])))))
-        except Exception:  # noqa: BLE001 - collinear anchors have no triangulation
+        except Exception:
             edges = set()
     if not edges:
         edges = {(i, j) for i in range(n) for j in range(i + 1, n)}

@@ -120,7 +120,7 @@ def generate_venue_map(
         options = [  # right, left, above, below the pin (anchor: left-middle)
             (hx + r + 8, hy), (hx - r - 8 - tw, hy), (centred, hy - r - th / 2 - 6), (centred, tip[1] + th / 2 + 4),
         ]
-        def box(o):
+        def box(o, tw=tw, th=th):
             return (o[0], o[1] - th / 2, o[0] + tw, o[1] + th / 2)
         def clash(b):
             inside = b[0] >= 0 and b[1] >= 0 and b[2] <= warp.size[0] and b[3] <= warp.size[1]

@@ -521,5 +521,5 @@ def _free_gl(context, gl) -> None:
     for resource in (context, gl):
         try:
             resource.free()
-        except Exception:  # noqa: BLE001 - already freed
+        except Exception:
             pass

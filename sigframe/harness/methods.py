@@ -1,0 +1,71 @@
+"""The compared methods of the paper as named presets (``sigframe methods``; ``bench explore --method NAME``).
+
+A method is a label plus the ``--set`` overrides that turn a venue config into
+it, so compared methods differ only in plugin names and params. Presets are
+YAML files (``description``, ``paper``, ``set``) in this package's
+``methods/`` folder; a ``--method`` may also name a preset file of one's own
+(``--method my-method.yaml``) or be written inline (``'LABEL: KEY=VALUE ...'``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from ..errors import ConfigError
+
+PRESETS = Path(__file__).parent / "methods"
+
+
+@dataclass(frozen=True)
+class Method:
+    label: str
+    overrides: tuple[str, ...] = ()
+    description: str = ""
+    paper: str = ""
+
+    @classmethod
+    def parse(cls, text: str) -> Method:
+        """A preset name, a preset file, or ``LABEL: KEY=VALUE [KEY=VALUE ...]`` (overrides separated by spaces)."""
+        if ":" not in text:
+            path = Path(text)
+            if path.suffix in (".yaml", ".yml"):
+                return read_method(path)
+            if (PRESETS / f"{text}.yaml").exists():
+                return read_method(PRESETS / f"{text}.yaml")
+        label, _, rest = text.partition(":")
+        label = label.strip()
+        if not label or "/" in label:
+            raise ConfigError(f"--method {text!r}: needs a label without '/' before ':' (e.g. 'baseline: planner.name=rrt-exploration')")
+        overrides = tuple(rest.split())
+        bad = [o for o in overrides if "=" not in o]
+        if bad:
+            raise ConfigError(f"--method {text!r}: overrides must be KEY=VALUE, got {', '.join(bad)}")
+        return cls(label, overrides)
+
+
+def read_method(path: Path) -> Method:
+    """A method preset file; its label is the file's stem."""
+    try:
+        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"--method {path}: no such method file") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: malformed YAML: {err}") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("set", []), list):
+        raise ConfigError(f"{path}: a method is a mapping with 'description', 'paper' and a list 'set' of KEY=VALUE")
+    unknown = set(doc) - {"description", "paper", "set"}
+    if unknown:
+        raise ConfigError(f"{path}: unknown keys {', '.join(sorted(unknown))}; allowed: description, paper, set")
+    overrides = tuple(str(o) for o in doc.get("set") or [])
+    bad = [o for o in overrides if "=" not in o]
+    if bad:
+        raise ConfigError(f"{path}: set: entries must be KEY=VALUE, got {', '.join(bad)}")
+    return Method(Path(path).stem, overrides, str(doc.get("description", "")), str(doc.get("paper", "")))
+
+
+def presets() -> list[Method]:
+    """Every shipped preset, by name."""
+    return [read_method(p) for p in sorted(PRESETS.glob("*.yaml"))]
