@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.sigframe-installed
 OUT ?= out
 
-.PHONY: demo test install clean paper-table3 paper-table4 paper-caserne
+.PHONY: demo test lint install clean paper-table3 paper-table4 paper-caserne soak
 
 # Debian packages: software OpenGL for MuJoCo's headless rendering (MUJOCO_GL=osmesa).
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet torch==2.13.0  # the CPU build; an unpinned torch pulls CUDA
-	$(BIN)/python -m pip install --quiet -e ".[test,ml,ray,rerun]"
+	$(BIN)/python -m pip install --quiet -e ".[test,ml,ray,rerun,gym]"
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -29,19 +29,27 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
-# Section V-C of the paper, simulated (README "Reproducing the paper"). Table IV's beta=9 row
-# reuses Table III's trials of "ours" (same OUT, same trial folders).
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+# Section V-C of the paper, simulated (README "Reproducing the paper"). Methods are the presets of
+# `sigframe methods`. Table IV's beta=9 row reuses Table III's trials of "ours" (same OUT, same trial folders).
 SWEEP := $(BIN)/sigframe bench explore --out $(OUT)/paper --workers 2
 paper-table3: $(STAMP)
 	$(SWEEP) examples/explore-scene1.yaml examples/explore-scene2.yaml --starts 2 --trials 3 \
-	  --method ours --method "rrt-exploration: planner.name=rrt-exploration" \
+	  --method ours --method rrt-exploration \
 	  --title "Table III" --report $(OUT)/paper/table3
 paper-table4: $(STAMP)
 	$(SWEEP) examples/explore-scene2.yaml --starts 1 --trials 3 \
-	  --method "beta3: planner.params.beta=3" --method ours --method "beta15: planner.params.beta=15" \
+	  --method beta3 --method ours --method beta15 \
 	  --title "Table IV (scene2, start 0)" --report $(OUT)/paper/table4
 paper-caserne: $(STAMP)
 	$(BIN)/sigframe run examples/explore-caserne.yaml --out $(OUT)/paper/caserne
+
+# One hour simulated on Grand'Place level 1: RSS and wall time per simulated minute (README, "Soak").
+soak: $(STAMP)
+	$(BIN)/python benchmarks/soak_episode.py --json $(OUT)/soak.json
 
 clean:
 	rm -rf $(OUT) .pytest_cache

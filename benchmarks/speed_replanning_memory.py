@@ -63,10 +63,15 @@ def bench_replan(cycles: int) -> dict:
             path = path_planner.plan(grid, (pose.x, pose.y), goal.xy, 0.55) if goal else None
             times.append(time.perf_counter() - t0)
             found += path is not None
-        results[path_name] = {"replan_ms_median": round(1000 * statistics.median(times), 1),
-                              "paths_found": f"{found}/{cycles}", "frontiers": len(frontiers)}
-    results["map"] = {"size_m": [grid.shape[1] * grid.resolution, grid.shape[0] * grid.resolution],
-                      "cells": int(grid.log_odds.size)}
+        results[path_name] = {
+            "replan_ms_median": round(1000 * statistics.median(times), 1),
+            "paths_found": f"{found}/{cycles}",
+            "frontiers": len(frontiers),
+        }
+    results["map"] = {
+        "size_m": [grid.shape[1] * grid.resolution, grid.shape[0] * grid.resolution],
+        "cells": int(grid.log_odds.size),
+    }
     return results
 
 
@@ -109,15 +114,21 @@ def bench_memory(episode_s: float, config: Path, trace_python: bool = False) -> 
     finally:
         episode.close()
     after_warmup = [row for row in samples if row[0] >= 120]
-    out = {"columns": ["sim_s", "rss_mb"] + (["python_heap_mb"] if trace_python else []),
-           "samples": samples,
-           "rss_growth_mb_after_120s": round(after_warmup[-1][1] - after_warmup[0][1], 1) if len(after_warmup) > 1 else None,
-           "sim_time_s": metrics["sim_time_s"], "stop_reason": metrics["stop_reason"]}
+    out = {
+        "columns": ["sim_s", "rss_mb"] + (["python_heap_mb"] if trace_python else []),
+        "samples": samples,
+        "rss_growth_mb_after_120s": round(after_warmup[-1][1] - after_warmup[0][1], 1)
+        if len(after_warmup) > 1
+        else None,
+        "sim_time_s": metrics["sim_time_s"],
+        "stop_reason": metrics["stop_reason"],
+    }
     if trace_python and "warm" in snapshots:
         out["python_heap_growth_mb_after_120s"] = round(after_warmup[-1][2] - after_warmup[0][2], 1)
         grew = tracemalloc.take_snapshot().compare_to(snapshots["warm"], "lineno")[:8]
-        out["python_heap_top_growth"] = [f"{d.traceback[0].filename}:{d.traceback[0].lineno} {d.size_diff / 2**20:+.2f} MB"
-                                         for d in grew]
+        out["python_heap_top_growth"] = [
+            f"{d.traceback[0].filename}:{d.traceback[0].lineno} {d.size_diff / 2**20:+.2f} MB" for d in grew
+        ]
         tracemalloc.stop()
     return out
 

@@ -71,8 +71,11 @@ def check_determinism() -> bool:
         oa, ob = a.reset(3), b.reset(3)
         for _ in range(5):
             oa, ob = a.step(VelocityCommand(0.5, 0.2), 0.2), b.step(VelocityCommand(0.5, 0.2), 0.2)
-        return bool(np.array_equal(oa.rgb, ob.rgb) and np.array_equal(oa.depth, ob.depth, equal_nan=True)
-                    and np.array_equal(oa.lidar_points, ob.lidar_points))
+        return bool(
+            np.array_equal(oa.rgb, ob.rgb)
+            and np.array_equal(oa.depth, ob.depth, equal_nan=True)
+            and np.array_equal(oa.lidar_points, ob.lidar_points)
+        )
     finally:
         a.close()
         b.close()
@@ -84,8 +87,10 @@ def main() -> None:
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     results = {}
-    for name, world in [("scene2", {"source": "scene2"}),
-                        ("caserne", {"source": "osm", "osm_path": str(REPO / "examples/venues/caserne.geojson"), "osm_level": "0"})]:
+    for name, world in [
+        ("scene2", {"source": "scene2"}),
+        ("caserne", {"source": "osm", "osm_path": str(REPO / "examples/venues/caserne.geojson"), "osm_level": "0"}),
+    ]:
         env = env_of(**world)
         try:
             results[name] = bench_frames(env, args.frames)

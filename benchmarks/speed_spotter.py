@@ -85,10 +85,12 @@ def main() -> None:
             t0 = time.perf_counter()
             spotter.detect(rgb)
             det_ms.append(1000 * (time.perf_counter() - t0))
-        out[precision] = {"views_with_the_name_recognised": f"{right}/{len(views)} (gamma_recall {gamma})",
-                          "other_names_recognised": wrong,  # neighbouring signs in view, or errors
-                          "detector_ms_median": round(statistics.median(det_ms), 1),
-                          "spotter_ms_median": round(statistics.median(spot_ms), 1)}
+        out[precision] = {
+            "views_with_the_name_recognised": f"{right}/{len(views)} (gamma_recall {gamma})",
+            "other_names_recognised": wrong,  # neighbouring signs in view, or errors
+            "detector_ms_median": round(statistics.median(det_ms), 1),
+            "spotter_ms_median": round(statistics.median(spot_ms), 1),
+        }
         print(precision, json.dumps(out[precision]), flush=True)
     out["detector_speedup"] = round(out["fp32"]["detector_ms_median"] / out["int8"]["detector_ms_median"], 2)
     print(json.dumps(out, indent=1, ensure_ascii=False))

@@ -43,8 +43,13 @@ def cached_file(path: Path, build: Callable[[Path], None], validate: Callable[[P
             validate(path)
             return path
         except Exception as err:
-            log.warning("%s cache entry %s is unusable (%s: %s); removing and rebuilding it",
-                        what, path, type(err).__name__, err)
+            log.warning(
+                "%s cache entry %s is unusable (%s: %s); removing and rebuilding it",
+                what,
+                path,
+                type(err).__name__,
+                err,
+            )
             path.unlink(missing_ok=True)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_sibling(path)

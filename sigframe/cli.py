@@ -109,8 +109,16 @@ def methods_cmd(as_json: bool) -> None:
 
     found = presets()
     if as_json:
-        click.echo(json.dumps([{"name": m.label, "description": m.description, "paper": m.paper,
-                                "set": list(m.overrides)} for m in found], ensure_ascii=False, indent=2))
+        click.echo(
+            json.dumps(
+                [
+                    {"name": m.label, "description": m.description, "paper": m.paper, "set": list(m.overrides)}
+                    for m in found
+                ],
+                ensure_ascii=False,
+                indent=2,
+            )
+        )
         return
     table = Table(title=f"methods ({PRESETS})", title_justify="left", show_lines=True)
     for column in ("name", "what it is", "paper", "--set"):
@@ -149,18 +157,37 @@ _SUFFIX_READER = {".json": "json", ".geojson": "osm-indoor"}
 
 @venue_grp.command("parse")
 @click.argument("source", type=click.Path(path_type=Path))
-@click.option("--out", "out", required=True, type=click.Path(path_type=Path),
-              help="venue JSON to write; a PNG of graph and route is written beside it")
+@click.option(
+    "--out",
+    "out",
+    required=True,
+    type=click.Path(path_type=Path),
+    help="venue JSON to write; a PNG of graph and route is written beside it",
+)
 @click.option("--reader", default=None, help="venue reader plugin (default: by file suffix; image otherwise)")
 @click.option("--level", default=None, help="OSM level (osm-indoor reader)")
 @click.option("--route", "route_name", default="tsp", show_default=True, help="route plugin")
 @click.option("--gamma-map", type=float, default=None, help="edge threshold (venue-map units; default Table I: 150)")
 @click.option("--start", default=None, help="route start landmark (id or name)")
 @click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="reader/route params, e.g. --set venue.params.min_score=0.8")
-def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | None, route_name: str,
-                    gamma_map: float | None, start: str | None, seed: int, overrides: tuple[str, ...]) -> None:
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="reader/route params, e.g. --set venue.params.min_score=0.8",
+)
+def venue_parse_cmd(
+    source: Path,
+    out: Path,
+    reader: str | None,
+    level: str | None,
+    route_name: str,
+    gamma_map: float | None,
+    start: str | None,
+    seed: int,
+    overrides: tuple[str, ...],
+) -> None:
     """Read a venue map (image, venue JSON or OSM indoor GeoJSON) into OUT (JSON + PNG)."""
     from .venue.draw import draw_venue
 
@@ -206,11 +233,29 @@ def venue_parse_cmd(source: Path, out: Path, reader: str | None, level: str | No
 @main.command("run")
 @click.argument("config", type=click.Path(path_type=Path))
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="dotted override")
-@click.option("--out", "out", type=click.Path(path_type=Path), default=None, help="output folder (default: run.out_dir)")
+@click.option(
+    "--out", "out", type=click.Path(path_type=Path), default=None, help="output folder (default: run.out_dir)"
+)
 @click.option("--quiet", is_flag=True, help="no progress bar")
-@click.option("--rerun", "rerun", type=click.Path(path_type=Path), default=None, metavar="FILE.rrd",
-              help="also record the episode for the Rerun viewer (needs sigframe[rerun])")
-def run_cmd(config: Path, overrides: tuple[str, ...], out: Path | None, quiet: bool, rerun: Path | None) -> None:
+@click.option(
+    "--rerun",
+    "rerun",
+    type=click.Path(path_type=Path),
+    default=None,
+    metavar="FILE.rrd",
+    help="also record the episode for the Rerun viewer (needs sigframe[rerun])",
+)
+@click.option(
+    "--record",
+    "record",
+    type=click.Path(path_type=Path),
+    default=None,
+    metavar="FILE.mcap",
+    help="also record the sensor streams as a ROS 2 MCAP bag (ground truth, if any, in FILE.truth.json)",
+)
+def run_cmd(
+    config: Path, overrides: tuple[str, ...], out: Path | None, quiet: bool, rerun: Path | None, record: Path | None
+) -> None:
     """Run one exploration episode (Algorithm 1); write metrics.json, the trajectory and the signage map."""
     from .harness.run import run_episode
 
@@ -220,11 +265,23 @@ def run_cmd(config: Path, overrides: tuple[str, ...], out: Path | None, quiet: b
         raise SigframeError(f"{config}: no output folder: pass --out DIR or set run.out_dir")
     if rerun is not None and rerun.suffix != ".rrd":
         raise click.BadParameter(f"{rerun}: a Rerun recording file must end in .rrd", param_hint="--rerun")
-    metrics = run_episode(cfg, Path(out), show_progress=not quiet, rerun=rerun, handle_signals=True)
-    keys = ("signs_recognized", "signs_total", "false_recognitions", "coverage", "time_per_sign_s",
-            "sim_time_s", "wall_time_s", "path_length_m", "stop_reason")
+    if record is not None and record.suffix != ".mcap":
+        raise click.BadParameter(f"{record}: a ROS 2 MCAP file must end in .mcap", param_hint="--record")
+    metrics = run_episode(cfg, Path(out), show_progress=not quiet, rerun=rerun, handle_signals=True, record=record)
+    keys = (
+        "signs_recognized",
+        "signs_total",
+        "false_recognitions",
+        "coverage",
+        "time_per_sign_s",
+        "sim_time_s",
+        "wall_time_s",
+        "path_length_m",
+        "stop_reason",
+    )
     click.echo(json.dumps({k: metrics[k] for k in keys}, ensure_ascii=False))
-    click.echo(f"wrote {out}/metrics.json, trajectory.png, signage_map.json" + (f" and {rerun}" if rerun else ""))
+    extra = "".join(f" and {p}" for p in (rerun, record) if p is not None)
+    click.echo(f"wrote {out}/metrics.json, trajectory.png, signage_map.json" + extra)
     if "signal" in metrics:  # interrupted: outputs are written, the exit status says how it ended
         from .harness.run import SIGNAL_EXIT_STATUS
 
@@ -281,10 +338,20 @@ def sim_render_cmd(config: Path, out: Path, frames: int, overrides: tuple[str, .
 
 @sim_grp.command("show")
 @click.argument("config", type=click.Path(path_type=Path))
-@click.option("--out", "out", type=click.Path(path_type=Path), default=None,
-              help="PNG to write (default: world.png beside the config's run.out_dir or ./)")
-@click.option("--venue-map", "venue_png", type=click.Path(path_type=Path), default=None,
-              help="also draw the venue map the robot is given (generated maps)")
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="PNG to write (default: world.png beside the config's run.out_dir or ./)",
+)
+@click.option(
+    "--venue-map",
+    "venue_png",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="also draw the venue map the robot is given (generated maps)",
+)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE")
 def sim_show_cmd(config: Path, out: Path | None, venue_png: Path | None, overrides: tuple[str, ...]) -> None:
     """Top-down picture of CONFIG's world: shops, names, signs, start pose."""
@@ -299,7 +366,9 @@ def sim_show_cmd(config: Path, out: Path | None, venue_png: Path | None, overrid
         if venue_png is not None:
             writer = getattr(env, "write_venue_map", None)
             if writer is None:
-                raise SigframeError(f"environment {cfg.component(Kind.ENVIRONMENT).info.name!r} cannot draw its venue map")
+                raise SigframeError(
+                    f"environment {cfg.component(Kind.ENVIRONMENT).info.name!r} cannot draw its venue map"
+                )
             venue_png.parent.mkdir(parents=True, exist_ok=True)
             writer(venue_png).write_json(venue_png.with_suffix(".json"))
     finally:
@@ -317,15 +386,26 @@ def bench_grp() -> None:
 
 
 @bench_grp.command("recall")
-@click.option("--dataset", type=click.Path(path_type=Path), default=None,
-              help="dataset folder (labels.csv); default: render the paper's protocol in the simulated mall")
-@click.option("--config", "configs", multiple=True, type=click.Path(path_type=Path),
-              help="method configs (spotter, generator, recognizer); default: Table II's methods")
+@click.option(
+    "--dataset",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="dataset folder (labels.csv); default: render the paper's protocol in the simulated mall",
+)
+@click.option(
+    "--config",
+    "configs",
+    multiple=True,
+    type=click.Path(path_type=Path),
+    help="method configs (spotter, generator, recognizer); default: Table II's methods",
+)
 @click.option("--out", "out", required=True, type=click.Path(path_type=Path))
 @click.option("--shops", default=18, show_default=True, help="protocol: shops in the simulated mall")
 @click.option("--views", default=5, show_default=True, help="protocol: views per shop")
 @click.option("--seed", default=0, show_default=True)
-def bench_recall_cmd(dataset: Path | None, configs: tuple[Path, ...], out: Path, shops: int, views: int, seed: int) -> None:
+def bench_recall_cmd(
+    dataset: Path | None, configs: tuple[Path, ...], out: Path, shops: int, views: int, seed: int
+) -> None:
     """Recall@1/@2, prior-building time and frames/s of each recognizer (Table II)."""
     from .harness.recall import method_configs, read_dataset, render_protocol_dataset, run_recall, write_report
 
@@ -342,23 +422,48 @@ def bench_recall_cmd(dataset: Path | None, configs: tuple[Path, ...], out: Path,
 @bench_grp.command("explore")
 @click.argument("configs", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--out", "out", required=True, type=click.Path(path_type=Path))
-@click.option("--method", "methods", multiple=True, metavar="NAME|FILE.yaml|'LABEL: KEY=VALUE ...'",
-              help="a compared method: a preset (`sigframe methods`), a preset file, or a label and the overrides "
-              "that make it (repeat; default: the configs as they are)")
+@click.option(
+    "--method",
+    "methods",
+    multiple=True,
+    metavar="NAME|FILE.yaml|'LABEL: KEY=VALUE ...'",
+    help="a compared method: a preset (`sigframe methods`), a preset file, or a label and the overrides "
+    "that make it (repeat; default: the configs as they are)",
+)
 @click.option("--starts", default=2, show_default=True, help="start points per venue (see --start-param)")
-@click.option("--start-param", default="environment.params.robot.start_choice", show_default=True,
-              help="the config key that picks a start point ('' for an environment without start points)")
+@click.option(
+    "--start-param",
+    default="environment.params.robot.start_choice",
+    show_default=True,
+    help="the config key that picks a start point ('' for an environment without start points)",
+)
 @click.option("--trials", default=3, show_default=True, help="seeded trials per start point")
 @click.option("--workers", default=1, show_default=True, help="local worker processes")
 @click.option("--executor", type=click.Choice(["local", "ray"]), default="local", show_default=True)
 @click.option("--address", default=None, help="Ray cluster address (default: start a local Ray instance)")
 @click.option("--title", default="Exploration sweep", show_default=True, help="heading of table.md")
-@click.option("--report", "report", type=click.Path(path_type=Path), default=None,
-              help="folder for table.md, results.json and the figures (default: OUT); sweeps sharing OUT share trials")
+@click.option(
+    "--report",
+    "report",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="folder for table.md, results.json and the figures (default: OUT); sweeps sharing OUT share trials",
+)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="applied to every trial")
-def bench_explore_cmd(configs: tuple[Path, ...], out: Path, methods: tuple[str, ...], starts: int, start_param: str,
-                      trials: int, workers: int, executor: str, address: str | None, title: str, report: Path | None,
-                      overrides: tuple[str, ...]) -> None:
+def bench_explore_cmd(
+    configs: tuple[Path, ...],
+    out: Path,
+    methods: tuple[str, ...],
+    starts: int,
+    start_param: str,
+    trials: int,
+    workers: int,
+    executor: str,
+    address: str | None,
+    title: str,
+    report: Path | None,
+    overrides: tuple[str, ...],
+) -> None:
     """Tables III-IV: METHODS x venue CONFIGS x start points x trials, with the oracle tour.
 
     Resumes finished trials; a crashing trial is reported and the sweep goes on.
@@ -371,8 +476,13 @@ def bench_explore_cmd(configs: tuple[Path, ...], out: Path, methods: tuple[str, 
         for m in parsed:
             load_config(cfg, [*overrides, *m.overrides])
     plan = plan_trials(list(configs), parsed, starts, trials, out, overrides, start_param or None)
-    results = run_sweep(plan, workers, executor, address,
-                        progress=lambda done, total: click.echo(f"trial {done}/{total} done", err=True))
+    results = run_sweep(
+        plan,
+        workers,
+        executor,
+        address,
+        progress=lambda done, total: click.echo(f"trial {done}/{total} done", err=True),
+    )
     report = report or out
     write_report(results, report, title)
     click.echo((report / "table.md").read_text(encoding="utf-8"), nl=False)

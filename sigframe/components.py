@@ -80,6 +80,14 @@ class Environment(Component, abc.ABC):
         """The world's truth and the true pose, for scoring; None (the default) where there is none."""
         return None
 
+    def exhausted(self) -> bool:
+        """True once the last observation was the last there is (a log at its end); a simulator never is."""
+        return False
+
+    def episode_metrics(self) -> dict:
+        """What the environment reports about the episode (a replay: frames used and dropped); merged into metrics."""
+        return {}
+
     def set_pose(self, pose: Pose2D) -> Observation:
         """Teleport the robot (tools and tests); environments that cannot raise."""
         raise NotImplementedError(f"{type(self).__name__} cannot teleport the robot")
@@ -188,8 +196,13 @@ class Aligner(Component, abc.ABC):
     kind: ClassVar[Kind] = Kind.ALIGNER
 
     @abc.abstractmethod
-    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy: np.ndarray | None = None,
-            observed_xy: np.ndarray | None = None) -> Similarity2D | None:
+    def fit(
+        self,
+        map_xy: np.ndarray,
+        world_xy: np.ndarray,
+        all_map_xy: np.ndarray | None = None,
+        observed_xy: np.ndarray | None = None,
+    ) -> Similarity2D | None:
         """world ~ s R map + t from >= 2 recognised correspondences; None if degenerate.
 
         ``all_map_xy`` (every venue landmark) and ``observed_xy`` (every text
@@ -202,8 +215,13 @@ class Planner(Component, abc.ABC):
     kind: ClassVar[Kind] = Kind.PLANNER
 
     @abc.abstractmethod
-    def select(self, pose: Pose2D, frontiers: Sequence[Frontier], viewpoints: Sequence[Viewpoint],
-               subgoal_xy: np.ndarray | None) -> Goal | None:
+    def select(
+        self,
+        pose: Pose2D,
+        frontiers: Sequence[Frontier],
+        viewpoints: Sequence[Viewpoint],
+        subgoal_xy: np.ndarray | None,
+    ) -> Goal | None:
         """The candidate with the highest utility; None when there is none."""
 
     def progress_utility(self, metres: float) -> float:
@@ -220,8 +238,9 @@ class PathPlanner(Component, abc.ABC):
     kind: ClassVar[Kind] = Kind.PATH_PLANNER
 
     @abc.abstractmethod
-    def plan(self, grid: OccupancyGrid, start: tuple[float, float], goal: tuple[float, float],
-             robot_radius: float) -> list[tuple[float, float]] | None:
+    def plan(
+        self, grid: OccupancyGrid, start: tuple[float, float], goal: tuple[float, float], robot_radius: float
+    ) -> list[tuple[float, float]] | None:
         """Waypoints from start to goal, or None when there is no path."""
 
 

@@ -50,21 +50,53 @@ class RunSection(BaseModel):
     replan_s: float = Field(2.0, gt=0, le=60, description="fixed replanning period (paper: a fixed replan rate)")
     viewpoint_distance_m: float = Field(3.0, gt=0, le=20, description="viewpoints stand this far in front of a sign")
     viewpoint_min_score: float = Field(0.5, ge=-1, le=1, description="text instances scoring this much get a viewpoint")
-    confirm_score: float | None = Field(None, ge=-1, le=1, description="a sign recognised with this score needs no viewpoint (null: the recognizer's gamma_recall, "
-        "i.e. every recognised landmark is done)")
+    confirm_score: float | None = Field(
+        None,
+        ge=-1,
+        le=1,
+        description="a sign recognised with this score needs no viewpoint (null: the recognizer's gamma_recall, "
+        "i.e. every recognised landmark is done)",
+    )
     stuck_limit: int = Field(15, ge=1, le=10_000, description="consecutive planning failures before stopping as stuck")
-    unrestricted_accept: float | None = Field(0.85, ge=-1, le=1, description="accept a match outside the h-hop candidates at this score (null: Eq. 1 strictly)")
-    candidate_radius_m: float | None = Field(15.0, gt=0, le=500, description="once the venue map is aligned, landmarks predicted this close to a sign are "
-        "candidates too (Eq. 1 'based on the robot's real-time location'; null: h-hop only)")
-    subgoal_patience_s: float | None = Field(60.0, gt=0, le=86400, description="a next landmark not recognised this long after the robot came within 8 m of "
-        "where the aligned map puts it is passed over until the rest of the route is done (null: never)")
-    subgoal_max_std_m: float | None = Field(None, gt=0, le=1000, description="steer toward the next landmark (Eq. 3) only when the aligned map puts it within "
+    unrestricted_accept: float | None = Field(
+        0.85,
+        ge=-1,
+        le=1,
+        description="accept a match outside the h-hop candidates at this score (null: Eq. 1 strictly)",
+    )
+    candidate_radius_m: float | None = Field(
+        15.0,
+        gt=0,
+        le=500,
+        description="once the venue map is aligned, landmarks predicted this close to a sign are "
+        "candidates too (Eq. 1 'based on the robot's real-time location'; null: h-hop only)",
+    )
+    subgoal_patience_s: float | None = Field(
+        60.0,
+        gt=0,
+        le=86400,
+        description="a next landmark not recognised this long after the robot came within 8 m of "
+        "where the aligned map puts it is passed over until the rest of the route is done (null: never)",
+    )
+    subgoal_max_std_m: float | None = Field(
+        None,
+        gt=0,
+        le=1000,
+        description="steer toward the next landmark (Eq. 3) only when the aligned map puts it within "
         "this standard deviation (alignment.prediction_std), else explore by information gain; null, the "
-        "default: always (10 m cost scene2 signs in the README's sweep)")
-    landmark_sigma_m: float = Field(3.0, gt=0, le=100, description="how far a recognised sign's position is taken to be from where the venue map's "
-        "distorted similarity puts it (the floor of the fit's rms in subgoal_max_std_m)")
+        "default: always (10 m cost scene2 signs in the README's sweep)",
+    )
+    landmark_sigma_m: float = Field(
+        3.0,
+        gt=0,
+        le=100,
+        description="how far a recognised sign's position is taken to be from where the venue map's "
+        "distorted similarity puts it (the floor of the fit's rms in subgoal_max_std_m)",
+    )
     switch_margin: float = Field(1.0, ge=0, le=100, description="a new goal must beat the current one by this utility")
-    safety_margin_m: float = Field(0.25, ge=0, le=2, description="paths keep this much more than the robot radius from walls")
+    safety_margin_m: float = Field(
+        0.25, ge=0, le=2, description="paths keep this much more than the robot radius from walls"
+    )
 
 
 class ControlSection(BaseModel):
@@ -78,21 +110,35 @@ class ControlSection(BaseModel):
 
     goal_reached_m: float = Field(0.6, gt=0, le=5, description="a goal this close to the robot is reached")
     goal_kept_m: float = Field(
-        2.0, gt=0, le=20, description="a frontier goal stays valid while a detected frontier is this close to it")
+        2.0, gt=0, le=20, description="a frontier goal stays valid while a detected frontier is this close to it"
+    )
     bump_limit: int = Field(3, ge=1, le=100, description="consecutive bumps on the way before the goal is set aside")
     bump_set_aside_s: float = Field(30.0, ge=0, le=3600, description="how long a goal blocked by bumps is set aside")
-    set_aside_radius_m: float = Field(1.5, gt=0, le=20, description="frontiers this close to a set-aside goal are skipped")
+    set_aside_radius_m: float = Field(
+        1.5, gt=0, le=20, description="frontiers this close to a set-aside goal are skipped"
+    )
     goal_timeout_min_s: float = Field(30.0, gt=0, le=3600, description="a goal is always given this long")
     goal_timeout_factor: float = Field(
-        3.0, ge=1, le=100, description="... or this many times the time to drive to it at v_max, if longer")
+        3.0, ge=1, le=100, description="... or this many times the time to drive to it at v_max, if longer"
+    )
     give_up_set_aside_s: float = Field(
-        60.0, ge=0, le=3600, description="how long a timed-out or unreachable goal is set aside")
+        60.0, ge=0, le=3600, description="how long a timed-out or unreachable goal is set aside"
+    )
     recovery_omega: float = Field(
-        0.6, gt=0, le=10, description="turn rate (rad/s) in place, to see more, when there is no goal or path")
+        0.6, gt=0, le=10, description="turn rate (rad/s) in place, to see more, when there is no goal or path"
+    )
     subgoal_near_m: float = Field(
-        8.0, gt=0, le=100, description="within this of the next landmark's predicted place, run.subgoal_patience_s counts")
+        8.0,
+        gt=0,
+        le=100,
+        description="within this of the next landmark's predicted place, run.subgoal_patience_s counts",
+    )
     found_nearby_m: float = Field(
-        6.0, ge=0, le=100, description="a weak match of a found landmark this close to it is another view of it: no viewpoint")
+        6.0,
+        ge=0,
+        le=100,
+        description="a weak match of a found landmark this close to it is another view of it: no viewpoint",
+    )
 
 
 PipelineConfigModel: type[BaseModel] = create_model(  # one optional section per Kind
@@ -195,8 +241,9 @@ def _merge_over(base: dict[str, Any], top: dict[str, Any]) -> dict[str, Any]:
     out = dict(base)
     for key, value in top.items():
         old = out.get(key)
-        same_plugin = not (isinstance(value, dict) and isinstance(old, dict) and "name" in value
-                           and value["name"] != old.get("name"))
+        same_plugin = not (
+            isinstance(value, dict) and isinstance(old, dict) and "name" in value and value["name"] != old.get("name")
+        )
         if isinstance(value, dict) and isinstance(old, dict) and same_plugin:
             out[key] = _merge_over(old, value)
         else:
@@ -245,9 +292,7 @@ def apply_overrides(
                 child = node[part] = {}
             if not isinstance(child, dict):
                 at = ".".join(parts[: depth + 1])
-                raise ConfigError(
-                    f"--set {item!r}: {at} is a {type(child).__name__}, not a section"
-                )
+                raise ConfigError(f"--set {item!r}: {at} is a {type(child).__name__}, not a section")
             node = child
         node[parts[-1]] = value
         if locations is not None:
@@ -285,9 +330,7 @@ def resolve_config(
         try:
             params = info.cls.Params.model_validate(spec.params)
         except ValidationError as err:
-            problems.extend(
-                _format_errors(err, (kind.value, "params"), source, locations, info.cls.Params)
-            )
+            problems.extend(_format_errors(err, (kind.value, "params"), source, locations, info.cls.Params))
             continue
         components[kind] = ResolvedComponent(info, params)
     if problems:

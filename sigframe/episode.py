@@ -20,13 +20,24 @@ from .agent import AgentParts, SignageAgent
 from .config import PipelineConfig
 from .errors import ConfigError
 from .registry import Kind, default_registry, make_plugin_manager
+from .types import RobotSpec
 
 log = logging.getLogger(__name__)
 
-REQUIRED = (Kind.ENVIRONMENT, Kind.MAPPER, Kind.FRONTIER_DETECTOR, Kind.SPOTTER, Kind.RECOGNIZER,
-            Kind.FUSION, Kind.ROUTE, Kind.ALIGNER, Kind.PLANNER, Kind.PATH_PLANNER)
-EPISODE_HOOKS = ("sigframe_episode_start", "sigframe_episode_step", "sigframe_episode_metrics",
-                 "sigframe_episode_end")
+REQUIRED = (
+    Kind.ENVIRONMENT,
+    Kind.MAPPER,
+    Kind.FRONTIER_DETECTOR,
+    Kind.SPOTTER,
+    Kind.RECOGNIZER,
+    Kind.FUSION,
+    Kind.ROUTE,
+    Kind.ALIGNER,
+    Kind.PLANNER,
+    Kind.PATH_PLANNER,
+)
+END_OF_LOG = "end_of_log"
+EPISODE_HOOKS = ("sigframe_episode_start", "sigframe_episode_step", "sigframe_episode_metrics", "sigframe_episode_end")
 INTERRUPTED = "interrupted"
 
 
@@ -46,17 +57,10 @@ class Episode:
         self.env = c[Kind.ENVIRONMENT].build()
         try:
             self.robot = self.env.robot_spec()
-            generator = c[Kind.GENERATOR].build(self.robot) if Kind.GENERATOR in c else None
-            parts = AgentParts(
-                mapper=c[Kind.MAPPER].build(self.robot), frontier_detector=c[Kind.FRONTIER_DETECTOR].build(self.robot),
-                spotter=c[Kind.SPOTTER].build(self.robot), generator=generator,
-                recognizer=c[Kind.RECOGNIZER].build(self.robot), fusion=c[Kind.FUSION].build(self.robot),
-                route_planner=c[Kind.ROUTE].build(self.robot), aligner=c[Kind.ALIGNER].build(self.robot),
-                planner=c[Kind.PLANNER].build(self.robot), path_planner=c[Kind.PATH_PLANNER].build(self.robot))
+            self.agent = build_agent(cfg, self.robot)
         except BaseException:
             self.env.close()
             raise
-        self.agent = SignageAgent(parts, cfg.run, cfg.control, self.robot)
         self.truth = self.env.ground_truth()  # for observers that score; the agent never sees it
         self.hooks = _episode_hooks(observers)
         self.metrics: dict[str, Any] | None = None
@@ -71,25 +75,54 @@ class Episode:
         run = self.cfg.run
         wall0 = time.perf_counter()
         obs = self.env.reset(run.seed)
-        self.agent.start(self.env.venue_map(), seed=run.seed)
+        self.agent.start(self.venue_map(), seed=run.seed)
         self.hooks.sigframe_episode_start(episode=self)
         while True:
             step = self.agent.step(obs)
-            if self._stop_request is not None and step.stop is None:
+            if step.stop is None and self._stop_request is not None:
                 step.stop, step.command = self._stop_request, None
             self.hooks.sigframe_episode_step(episode=self, step=step)
             if step.stop is not None:
+                stop = step.stop
                 break
             obs = self.env.step(step.command, run.step_s)
-        metrics = self.agent.metrics(step.stop, time.perf_counter() - wall0)
+            if self.env.exhausted():  # a log at its end: the last observation was the last step
+                stop = END_OF_LOG
+                break
+        metrics = {**self.agent.metrics(stop, time.perf_counter() - wall0), **self.env.episode_metrics()}
         for extra in reversed(self.hooks.sigframe_episode_metrics(episode=self, metrics=dict(metrics))):
             metrics.update(extra or {})
         self.metrics = metrics
         self.hooks.sigframe_episode_end(episode=self, metrics=metrics)
         return metrics
 
+    def venue_map(self):
+        """The config's ``venue`` section if it has one (a photo of the mall's directory), else the environment's."""
+        if Kind.VENUE in self.cfg.components:
+            return self.cfg.components[Kind.VENUE].build(self.robot).read()
+        return self.env.venue_map()
+
     def close(self) -> None:
         self.env.close()
+
+
+def build_agent(cfg: PipelineConfig, robot: RobotSpec) -> SignageAgent:
+    """A fresh agent with every stage of ``cfg`` built for ``robot`` (the environment's spec)."""
+    c = cfg.components
+    generator = c[Kind.GENERATOR].build(robot) if Kind.GENERATOR in c else None
+    parts = AgentParts(
+        mapper=c[Kind.MAPPER].build(robot),
+        frontier_detector=c[Kind.FRONTIER_DETECTOR].build(robot),
+        spotter=c[Kind.SPOTTER].build(robot),
+        generator=generator,
+        recognizer=c[Kind.RECOGNIZER].build(robot),
+        fusion=c[Kind.FUSION].build(robot),
+        route_planner=c[Kind.ROUTE].build(robot),
+        aligner=c[Kind.ALIGNER].build(robot),
+        planner=c[Kind.PLANNER].build(robot),
+        path_planner=c[Kind.PATH_PLANNER].build(robot),
+    )
+    return SignageAgent(parts, cfg.run, cfg.control, robot)
 
 
 def _episode_hooks(observers: Iterable[object]) -> pluggy.HookRelay:

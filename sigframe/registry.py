@@ -230,9 +230,7 @@ class ComponentRegistry:
         if not (inspect.isclass(params) and issubclass(params, BaseModel)):
             raise PluginError(f"{where}: {qual}.Params must be a pydantic BaseModel subclass")
         if params.model_config.get("extra") != "forbid":
-            raise PluginError(
-                f"{where}: {qual}.Params must forbid extra keys (subclass sigframe.Params)"
-            )
+            raise PluginError(f"{where}: {qual}.Params must forbid extra keys (subclass sigframe.Params)")
         if not (inspect.getdoc(cls) or "").strip() or cls.__doc__ is None:
             raise PluginError(f"{where}: {qual} needs a docstring citing what it implements")
         interface = kind_interface(kind)
@@ -322,9 +320,7 @@ def make_plugin_manager() -> pluggy.PluginManager:
     return pm
 
 
-def build_registry(
-    extra_plugins: Iterable[object] = (), entry_points: bool = True
-) -> ComponentRegistry:
+def build_registry(extra_plugins: Iterable[object] = (), entry_points: bool = True) -> ComponentRegistry:
     """Load plugins and return a filled registry.
 
     Each entry point of the ``sigframe`` group is imported on its own: one that
@@ -357,11 +353,7 @@ def build_registry(
             registry.load_failures.append(LoadFailure(label, str(err)))
             continue
         registry.plugins.append((label, mod))
-        impls = [
-            impl
-            for impl in pm.hook.sigframe_register_components.get_hookimpls()
-            if impl.plugin is mod
-        ]
+        impls = [impl for impl in pm.hook.sigframe_register_components.get_hookimpls() if impl.plugin is mod]
         for impl in impls:
             registry._current_plugin = label
             try:

@@ -74,9 +74,7 @@ class PriorPool:
         return list(self.entries)
 
     @classmethod
-    def build(
-        cls, names: Iterable[str], spotter: Spotter, generator: Generator, use_cache: bool = True
-    ) -> PriorPool:
+    def build(cls, names: Iterable[str], spotter: Spotter, generator: Generator, use_cache: bool = True) -> PriorPool:
         import time
 
         t0 = time.perf_counter()
@@ -118,8 +116,13 @@ def _cached_entry(name: str, spotter: Spotter, generator: Generator, keys: str) 
         entry = _describe(name, spotter, generator)
         built.append(entry)
         empty = np.zeros((0, 0), np.float32)
-        np.savez(tmp, key=np.array(key), name=np.array(name), features=entry.features if entry else empty,
-                 char_probs=entry.char_probs if entry else empty)
+        np.savez(
+            tmp,
+            key=np.array(key),
+            name=np.array(name),
+            features=entry.features if entry else empty,
+            char_probs=entry.char_probs if entry else empty,
+        )
 
     def validate(p: Path) -> None:
         read_prior_entry(p, key, name)
@@ -202,7 +205,9 @@ class TextInstance:
         if self.char_probs is not None and other.char_probs is not None:
             self.char_probs = (self.n * self.char_probs + other.n * other.char_probs) / total
         if other.normal is not None:
-            self.normal = other.normal if self.normal is None else (self.n * self.normal + other.n * other.normal) / total
+            self.normal = (
+                other.normal if self.normal is None else (self.n * self.normal + other.n * other.normal) / total
+            )
         self.n = total
         self.texts.extend(other.texts)
         self.texts = sorted(self.texts, key=lambda t: -t[1])[:20]
@@ -242,8 +247,15 @@ class SignageMap:
         if prev is not None and prev.score >= score and prev.instance_id != instance.id:
             return False
         first = prev.first_recognised_t if prev is not None else t
-        self.entries[name] = SignageEntry(name, tuple(float(v) for v in instance.centroid), float(score),
-                                          instance.n, instance.id, first, prev.region if prev else None)
+        self.entries[name] = SignageEntry(
+            name,
+            tuple(float(v) for v in instance.centroid),
+            float(score),
+            instance.n,
+            instance.id,
+            first,
+            prev.region if prev else None,
+        )
         return prev is None
 
     def ground_regions(self, grid, max_distance_m: float = 5.0) -> None:
@@ -300,8 +312,14 @@ class SignageMap:
             if e.region:
                 ax.add_patch(PolygonPatch(e.region, closed=True, fc="#ff7f0e55", ec="#ff7f0e", lw=1.5))
             ax.plot(e.centroid[0], e.centroid[1], "*", color="#2ca02c", ms=12)
-            ax.annotate(f"{e.name} ({e.score:.2f}, {e.observations} obs)", e.centroid[:2], xytext=(6, 6),
-                        textcoords="offset points", fontsize=9, **({"fontfamily": family} if family else {}))
+            ax.annotate(
+                f"{e.name} ({e.score:.2f}, {e.observations} obs)",
+                e.centroid[:2],
+                xytext=(6, 6),
+                textcoords="offset points",
+                fontsize=9,
+                **({"fontfamily": family} if family else {}),
+            )
         ax.set_title(f"signage map: {len(self.entries)} recognised landmarks (simulated run)", fontsize=10)
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
@@ -315,7 +333,9 @@ class SignageMap:
         return {"landmarks": [e.__dict__ for e in self.entries.values()]}
 
     def write_json(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps(self.to_json(), ensure_ascii=False, indent=2, default=_jsonable), encoding="utf-8")
+        Path(path).write_text(
+            json.dumps(self.to_json(), ensure_ascii=False, indent=2, default=_jsonable), encoding="utf-8"
+        )
 
 
 def _jsonable(v):

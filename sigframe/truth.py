@@ -86,3 +86,48 @@ def require_truth(env, what: str) -> TruthProvider:
     if provider is None:
         raise InputError(f"{what} needs an environment with ground truth; environment {env.name!r} has none")
     return provider
+
+
+def truth_to_dict(truth: WorldTruth) -> dict:
+    """A JSON-able copy of ``truth`` (the sidecar of a recorded bag)."""
+    import dataclasses
+
+    return dataclasses.asdict(truth)
+
+
+def truth_from_dict(doc: dict, where: str = "truth") -> WorldTruth:
+    """The inverse of :func:`truth_to_dict`; an InputError names a missing or malformed part."""
+
+    def points(seq):
+        return tuple(tuple(float(v) for v in p) for p in seq)
+
+    try:
+        shops = tuple(
+            ShopTruth(s["id"], s["name"], points(s["polygon"]), points(s["front"]), tuple(s["sign_ids"]))
+            for s in doc["shops"]
+        )
+        signs = tuple(
+            SignTruth(
+                s["id"],
+                s["text"],
+                s["shop_id"],
+                bool(s["is_landmark"]),
+                tuple(float(v) for v in s["centre"]),
+                tuple(float(v) for v in s["normal"]),
+                float(s["width"]),
+                float(s["height"]),
+                s.get("style", ""),
+            )
+            for s in doc["signs"]
+        )
+        return WorldTruth(
+            doc.get("name", where),
+            tuple(points(r) for r in doc.get("walkable", ())),
+            tuple(points(r) for r in doc.get("holes", ())),
+            tuple((tuple(a), tuple(b)) for a, b in doc.get("walls", ())),
+            shops,
+            signs,
+            doc.get("attribution"),
+        )
+    except (KeyError, TypeError, ValueError) as err:
+        raise InputError(f"{where}: not a world truth document ({type(err).__name__}: {err})") from None

@@ -33,5 +33,9 @@ def run_sigframe(*args: str, env: dict | None = None, cwd: Path | None = None) -
     """Run the installed `sigframe` console command in a subprocess (a user's view)."""
     return subprocess.run(
         [sys.executable, "-m", "sigframe", *map(str, args)],
-        capture_output=True, text=True, env=env, cwd=cwd, timeout=300,
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=300,
     )

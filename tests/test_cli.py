@@ -16,20 +16,26 @@ def test_plugins_lists_components_by_kind(cli):
     for c in doc["components"]:
         by_kind.setdefault(c["kind"], []).append(c["name"])
     assert by_kind == {
-        "venue": ["image", "json", "osm-indoor"], "route": ["tsp"], "environment": ["sim-mall"],
-        "spotter": ["ppocr"], "generator": ["diffusers", "folder", "font", "synth"],
+        "venue": ["image", "json", "osm-indoor"],
+        "route": ["tsp"],
+        "environment": ["sim-mall"],
+        "spotter": ["ppocr"],
+        "generator": ["diffusers", "folder", "font", "synth"],
         "recognizer": ["chinese-clip", "clip", "ocr-edit", "retrieval"],
-        "fusion": ["ovir3d", "single-view"], "aligner": ["magsac", "ransac"],
+        "fusion": ["ovir3d", "single-view"],
+        "aligner": ["magsac", "ransac"],
         "planner": ["nearest-frontier", "rrt-exploration", "signage-aware"],
-        "path_planner": ["astar", "ompl-informed-rrtstar"], "frontier_detector": ["grid", "rrt"],
+        "path_planner": ["astar", "ompl-informed-rrtstar"],
+        "frontier_detector": ["grid", "rrt"],
         "mapper": ["occupancy"],
     }
     sim = next(c for c in doc["components"] if c["name"] == "sim-mall")
     params = {p["name"]: p["default"] for p in sim["params"]}
     assert params["camera.hfov_deg"] == 70.5 and params["robot.v_max"] == 0.8  # Table I, flattened
     tsp = next(c for c in doc["components"] if c["name"] == "tsp")
-    assert {"name": "gamma_map", "type": "float", "default": 150.0} .items() <= next(
-        p for p in tsp["params"] if p["name"] == "gamma_map").items()
+    assert {"name": "gamma_map", "type": "float", "default": 150.0}.items() <= next(
+        p for p in tsp["params"] if p["name"] == "gamma_map"
+    ).items()
     assert "IV-A" in tsp["summary"]
     assert doc["load_failures"] == []
 
@@ -60,7 +66,11 @@ def test_examples_validate(cli):
     [
         ("route: {name: tsp\n", [], "malformed YAML"),
         ("route: {name: tssp}\n", [], "route.name: unknown route 'tssp'"),
-        ("route: {name: tsp, params: {gamma_map: far}}\n", [], "route.params.gamma_map: Input should be a valid number"),
+        (
+            "route: {name: tsp, params: {gamma_map: far}}\n",
+            [],
+            "route.params.gamma_map: Input should be a valid number",
+        ),
         ("route: {name: tsp}\n", ["--set", "route.params.gamma_map=-1"], "--set route.params.gamma_map"),
     ],
 )
@@ -90,8 +100,17 @@ def test_venue_parse_writes_json_and_picture(cli, venues, tmp_path):
 
 
 def test_venue_parse_osm(cli, venues, tmp_path):
-    res = cli("venue", "parse", venues / "caserne.geojson", "--level", "0", "--gamma-map", "20",
-              "--out", tmp_path / "caserne.json")
+    res = cli(
+        "venue",
+        "parse",
+        venues / "caserne.geojson",
+        "--level",
+        "0",
+        "--gamma-map",
+        "20",
+        "--out",
+        tmp_path / "caserne.json",
+    )
     assert res.exit_code == 0, res.output
     assert res.output.startswith("33 landmarks")
 
@@ -102,8 +121,11 @@ def test_venue_parse_osm(cli, venues, tmp_path):
         (lambda d: (d / "e.png").write_bytes(b""), ["e.png"], "e.png: venue-map image file is empty"),
         (lambda d: (d / "x.jpg").write_text("nope"), ["x.jpg"], "x.jpg: cannot decode venue-map image"),
         (lambda d: None, ["missing.png"], "missing.png: no such venue-map image file"),
-        (lambda d: (d / "g.geojson").write_text('{"type": "FeatureCollection", "features": []}'),
-         ["g.geojson"], "no indoor polygons"),
+        (
+            lambda d: (d / "g.geojson").write_text('{"type": "FeatureCollection", "features": []}'),
+            ["g.geojson"],
+            "no indoor polygons",
+        ),
         (lambda d: None, ["CASERNE", "--level", "9"], "level 9 does not exist; levels: -1, 0, 1"),
         (lambda d: None, ["CASERNE", "--reader", "osm-indor"], "did you mean 'osm-indoor'?"),
         (lambda d: None, ["CASERNE", "--start", "Nowhere"], "no landmark 'Nowhere'"),

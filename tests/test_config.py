@@ -182,11 +182,14 @@ def test_base_config_is_merged_under_the_file(tmp_path):
         load_config(child)
 
 
-@pytest.mark.parametrize("text, needle", [
-    ("base: nowhere.yaml\n", "nowhere.yaml: no such config file"),
-    ("base: [a.yaml]\n", "base: must be a path"),
-    ("base: cfg.yaml\n", "`base` chain loops back"),
-])
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("base: nowhere.yaml\n", "nowhere.yaml: no such config file"),
+        ("base: [a.yaml]\n", "base: must be a path"),
+        ("base: cfg.yaml\n", "`base` chain loops back"),
+    ],
+)
 def test_bad_base(tmp_path, text, needle):
     with pytest.raises(ConfigError, match=needle.replace("[", r"\[")):
         load_config(write(tmp_path, text))

@@ -54,9 +54,14 @@ def test_mapper_builds_free_and_occupied_and_drops_moving_points():
 
     def scan(t, person_x):
         ang = np.linspace(-math.pi, math.pi, 720, endpoint=False)
-        wall = np.stack([5 * np.cos(ang) / np.maximum(np.abs(np.cos(ang)), np.abs(np.sin(ang))),
-                         5 * np.sin(ang) / np.maximum(np.abs(np.cos(ang)), np.abs(np.sin(ang))),
-                         np.zeros_like(ang)], axis=1)  # a 10 m square room, at LiDAR height
+        wall = np.stack(
+            [
+                5 * np.cos(ang) / np.maximum(np.abs(np.cos(ang)), np.abs(np.sin(ang))),
+                5 * np.sin(ang) / np.maximum(np.abs(np.cos(ang)), np.abs(np.sin(ang))),
+                np.zeros_like(ang),
+            ],
+            axis=1,
+        )  # a 10 m square room, at LiDAR height
         person = np.array([[person_x, 0.0, 0.0], [person_x, 0.05, 0.1]])
         pts = np.vstack([wall, person]).astype(np.float32)
         T = np.eye(4)
@@ -132,10 +137,13 @@ def test_utilities_match_the_papers_equations():
     # before two landmarks: information gain in place of h, normalised to a 3 m disc
     assert planner.frontier_utility(p, Frontier((4.0, 0.0), 14.15), None) == pytest.approx(5 * 5 * 0.5 - 0.4, abs=1e-3)
     # Eq. 3 everywhere by default; with near_subgoal_m, information gain near the predicted landmark
-    assert planner.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(5 * 5 * -1.0 - 0.4)
+    assert planner.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(
+        5 * 5 * -1.0 - 0.4
+    )
     near = REG.build("planner", "signage-aware", near_subgoal_m=8.0)
     assert near.frontier_utility(p, Frontier((-4.0, 0.0), 14.15), np.array([5.0, 0.0])) == pytest.approx(
-        5 * 5 * 0.5 - 0.4, abs=1e-3)
+        5 * 5 * 0.5 - 0.4, abs=1e-3
+    )
     v = Viewpoint(Pose2D(3.0, 4.0, 0.0), 0.8, 1)
     assert planner.viewpoint_utility(p, v) == pytest.approx(9 * 0.8 - 0.1 * 5)
     goal = planner.select(Pose2D(0, 0, 0), [near_along, far_across], [v], g)
@@ -184,8 +192,17 @@ def test_short_episode_end_to_end(tmp_path):
 
     cfg = _episode_cfg(tmp_path, "run.max_sim_time_s=40")
     metrics = run_episode(cfg, tmp_path / "ep", show_progress=False)
-    for key in ("signs_total", "signs_recognized", "false_recognitions", "coverage", "time_per_sign_s",
-                "sim_time_s", "wall_time_s", "path_length_m", "stop_reason"):
+    for key in (
+        "signs_total",
+        "signs_recognized",
+        "false_recognitions",
+        "coverage",
+        "time_per_sign_s",
+        "sim_time_s",
+        "wall_time_s",
+        "path_length_m",
+        "stop_reason",
+    ):
         assert key in metrics
     assert metrics["signs_total"] == 4 and metrics["stop_reason"] in ("time_limit", "all_landmarks", "explored")
     assert metrics["path_length_m"] > 3.0  # it moved
@@ -199,8 +216,12 @@ def test_short_episode_end_to_end(tmp_path):
 def test_episode_with_sensor_dropouts_ends_with_a_stop_reason(tmp_path):
     from sigframe.harness.run import run_episode
 
-    cfg = _episode_cfg(tmp_path, "run.max_sim_time_s=15", "environment.params.camera.dropout_rate=0.5",
-                       "environment.params.lidar.dropout_rate=0.5")
+    cfg = _episode_cfg(
+        tmp_path,
+        "run.max_sim_time_s=15",
+        "environment.params.camera.dropout_rate=0.5",
+        "environment.params.lidar.dropout_rate=0.5",
+    )
     metrics = run_episode(cfg, tmp_path / "drop", show_progress=False)
     assert metrics["stop_reason"] == "time_limit" and metrics["sim_time_s"] >= 15
 
@@ -212,8 +233,10 @@ def test_frontiers_set_aside_do_not_end_the_episode_as_explored(monkeypatch):
     from sigframe.config import load_config
     from sigframe.episode import Episode
 
-    cfg = load_config(REPO / "examples" / "explore-scene1.yaml",
-                      ["run.max_sim_time_s=40", "run.stuck_limit=1000", "environment.params.world.pedestrians=0"])
+    cfg = load_config(
+        REPO / "examples" / "explore-scene1.yaml",
+        ["run.max_sim_time_s=40", "run.stuck_limit=1000", "environment.params.world.pedestrians=0"],
+    )
     episode = Episode(cfg)
     calls = []
     monkeypatch.setattr(episode.agent.parts.path_planner, "plan", lambda *a, **k: calls.append(a) or None)
@@ -240,11 +263,14 @@ def test_episode_with_a_landmark_that_is_not_in_the_world_ends(tmp_path):
     from sigframe.config import load_config
     from sigframe.harness.run import run_episode
 
-    cfg = load_config(REPO / "examples" / "explore-scene1.yaml", [
-        "environment.params.world={source: procedural, shops: 4, seed: 2, pedestrians: 0}",
-        "environment.params.venue_map={source: generated, extra_labels: 1}",
-        "run.max_sim_time_s=30",
-    ])
+    cfg = load_config(
+        REPO / "examples" / "explore-scene1.yaml",
+        [
+            "environment.params.world={source: procedural, shops: 4, seed: 2, pedestrians: 0}",
+            "environment.params.venue_map={source: generated, extra_labels: 1}",
+            "run.max_sim_time_s=30",
+        ],
+    )
     metrics = run_episode(cfg, tmp_path / "extra", show_progress=False)
     assert metrics["signs_total"] == 4  # the extra label is no shop of this world
     assert metrics["stop_reason"] in ("time_limit", "explored", "all_landmarks", "stuck")
@@ -265,7 +291,9 @@ def test_icp_refinement_uses_unrecognised_signs():
     err0 = np.linalg.norm(T0.apply(venue[2:]) - true.apply(venue[2:]), axis=1).mean()
     err = np.linalg.norm(T.apply(venue[2:]) - true.apply(venue[2:]), axis=1).mean()
     assert err < 0.5 * err0, (err, err0)
-    assert REG.build("aligner", "magsac", icp=True).fit(map_xy, world, venue, observed).scale == pytest.approx(0.1, rel=0.02)
+    assert REG.build("aligner", "magsac", icp=True).fit(map_xy, world, venue, observed).scale == pytest.approx(
+        0.1, rel=0.02
+    )
 
 
 SWEEP_QUICK = ("--set", "run.max_sim_time_s=6", "--set", "environment.params.world.pedestrians=0")
@@ -275,13 +303,31 @@ def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
     from conftest import REPO
 
     cfg = REPO / "examples" / "explore-scene1.yaml"
-    args = ["bench", "explore", cfg, "--out", tmp_path / "sweep", "--starts", "2", "--trials", "1",
-            "--method", "ours", "--method", "baseline: planner.name=rrt-exploration", *SWEEP_QUICK]
+    args = [
+        "bench",
+        "explore",
+        cfg,
+        "--out",
+        tmp_path / "sweep",
+        "--starts",
+        "2",
+        "--trials",
+        "1",
+        "--method",
+        "ours",
+        "--method",
+        "baseline: planner.name=rrt-exploration",
+        *SWEEP_QUICK,
+    ]
     res = cli(*args)
     assert res.exit_code == 0, res.output
     doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
     assert [(t["method"], t["start"], t["status"]) for t in doc["trials"]] == [
-        ("ours", 0, "ok"), ("ours", 1, "ok"), ("baseline", 0, "ok"), ("baseline", 1, "ok")]
+        ("ours", 0, "ok"),
+        ("ours", 1, "ok"),
+        ("baseline", 0, "ok"),
+        ("baseline", 1, "ok"),
+    ]
     resolved = (Path(doc["trials"][2]["out"]) / "config.resolved.yaml").read_text()
     assert "name: rrt-exploration" in resolved
     starts = {json.loads((Path(t["out"]) / "trajectory.json").read_text())["trajectory"][0][1] for t in doc["trials"]}
@@ -299,8 +345,21 @@ def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
     doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
     assert [t["status"] for t in doc["trials"]] == ["cached"] * 4
     # a trial that crashes is reported and does not stop the sweep
-    res = cli("bench", "explore", cfg, "--out", tmp_path / "sweep2", "--starts", "1", "--trials", "2",
-              "--set", "run.max_sim_time_s=5", "--set", "environment.params.world.source=osm")
+    res = cli(
+        "bench",
+        "explore",
+        cfg,
+        "--out",
+        tmp_path / "sweep2",
+        "--starts",
+        "1",
+        "--trials",
+        "2",
+        "--set",
+        "run.max_sim_time_s=5",
+        "--set",
+        "environment.params.world.source=osm",
+    )
     assert res.exit_code == 0
     doc = json.loads((tmp_path / "sweep2" / "results.json").read_text())
     assert [t["status"] for t in doc["trials"]] == ["error", "error"]
@@ -336,7 +395,9 @@ def test_ray_executor_gives_the_local_results(tmp_path):
     drop = ("wall_time_s", "realtime_factor", "replan_ms_median", "perception_ms_median")
     for a, b in zip(local, ray_results):
         assert (a["seed"], a["start"]) == (b["seed"], b["start"])
-        assert {k: v for k, v in a["metrics"].items() if k not in drop} == {k: v for k, v in b["metrics"].items() if k not in drop}
+        assert {k: v for k, v in a["metrics"].items() if k not in drop} == {
+            k: v for k, v in b["metrics"].items() if k not in drop
+        }
         assert a["oracle"] == b["oracle"]
 
 
@@ -346,13 +407,17 @@ def _two_shop_truth():
     def rect(x0, y0, x1, y1):
         return ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
 
-    shops = (ShopTruth("a", "Alpha", rect(12, 3, 18, 7), ((12, 3), (18, 3)), ("sa",)),
-             ShopTruth("b", "Beta", rect(25, 3, 28, 7), ((25, 3), (25, 7)), ("sb",)),
-             ShopTruth("c", "Gamma", rect(5, 6, 8, 10), ((5, 6), (8, 6)), ("sc",)))
-    signs = (SignTruth("sa", "Alpha", "a", True, (15, 3, 2.5), (0, -1), 2, 0.5, ""),
-             SignTruth("sb", "Beta", "b", True, (25, 5, 2.5), (-1, 0), 2, 0.5, ""),
-             # faces the outer wall 0.2 m away: no viewpoint can be reached
-             SignTruth("sc", "Gamma", "c", True, (6.5, 9.8, 2.5), (0, 1), 2, 0.5, ""))
+    shops = (
+        ShopTruth("a", "Alpha", rect(12, 3, 18, 7), ((12, 3), (18, 3)), ("sa",)),
+        ShopTruth("b", "Beta", rect(25, 3, 28, 7), ((25, 3), (25, 7)), ("sb",)),
+        ShopTruth("c", "Gamma", rect(5, 6, 8, 10), ((5, 6), (8, 6)), ("sc",)),
+    )
+    signs = (
+        SignTruth("sa", "Alpha", "a", True, (15, 3, 2.5), (0, -1), 2, 0.5, ""),
+        SignTruth("sb", "Beta", "b", True, (25, 5, 2.5), (-1, 0), 2, 0.5, ""),
+        # faces the outer wall 0.2 m away: no viewpoint can be reached
+        SignTruth("sc", "Gamma", "c", True, (6.5, 9.8, 2.5), (0, 1), 2, 0.5, ""),
+    )
     return WorldTruth("two-shops", (rect(0, -5, 30, 10),), (), (), shops, signs)
 
 
@@ -380,14 +445,32 @@ def test_rerun_recording_of_an_episode(tmp_path, cli):
     from conftest import REPO
 
     rrd = tmp_path / "ep.rrd"
-    res = cli("run", REPO / "examples" / "explore-scene1.yaml", "--out", tmp_path / "ep", "--quiet",
-              "--set", "run.max_sim_time_s=6", "--rerun", rrd)
+    res = cli(
+        "run",
+        REPO / "examples" / "explore-scene1.yaml",
+        "--out",
+        tmp_path / "ep",
+        "--quiet",
+        "--set",
+        "run.max_sim_time_s=6",
+        "--rerun",
+        rrd,
+    )
     assert res.exit_code == 0, res.output
     paths = {str(chunk.entity_path) for chunk in rrchunk.RrdReader(rrd).stream()}
-    for entity in ("/camera/rgb", "/camera/depth", "/map/occupancy", "/map/lidar", "/map/frontiers",
-                   "/map/trajectory/0", "/map/path"):
+    for entity in (
+        "/camera/rgb",
+        "/camera/depth",
+        "/map/occupancy",
+        "/map/lidar",
+        "/map/frontiers",
+        "/map/trajectory/0",
+        "/map/path",
+    ):
         assert entity in paths, (entity, sorted(paths))
-    res = cli("run", REPO / "examples" / "explore-scene1.yaml", "--out", tmp_path / "ep2", "--rerun", tmp_path / "x.txt")
+    res = cli(
+        "run", REPO / "examples" / "explore-scene1.yaml", "--out", tmp_path / "ep2", "--rerun", tmp_path / "x.txt"
+    )
     assert res.exit_code == 2 and "must end in .rrd" in res.output
 
 
@@ -505,9 +588,19 @@ def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
 
     def viewpoints(visited):
         confirmed = {n: e for n, e in signage.entries.items() if e.score >= 0.65}
-        return [v.instance_id for v in sign_viewpoints([found, other_view, elsewhere], confirmed, room_grid(), visited,
-                                                       min_score=0.5, confirm_score=0.65, found_nearby_m=6.0,
-                                                       distance_m=3.0)]
+        return [
+            v.instance_id
+            for v in sign_viewpoints(
+                [found, other_view, elsewhere],
+                confirmed,
+                room_grid(),
+                visited,
+                min_score=0.5,
+                confirm_score=0.65,
+                found_nearby_m=6.0,
+                distance_m=3.0,
+            )
+        ]
 
     assert viewpoints(set()) == [2]
     # the same weak "Alpha" match far from where Alpha was found keeps its viewpoint
@@ -533,12 +626,12 @@ def test_explored_fraction_counts_known_free_floor():
 def test_the_agent_runs_without_ground_truth(tmp_path):
     """A replay- or robot-like environment has no truth: the same agent runs, the truth-free metrics come out."""
     from conftest import REPO
-    from sigframe_plugins.environments.sim_mall import SimMall
 
     from sigframe import hookimpl
     from sigframe.config import read_yaml, resolve_config
     from sigframe.harness.run import run_episode
     from sigframe.registry import build_registry
+    from sigframe_plugins.environments.sim_mall import SimMall
 
     class BlindMall(SimMall):
         """The simulated mall with its truth withheld, as a recorded bag or a robot would be."""
@@ -575,3 +668,28 @@ def test_the_agent_runs_without_ground_truth(tmp_path):
     assert len(steps) == len(json.loads((tmp_path / "blind" / "trajectory.json").read_text())["trajectory"])
     assert json.loads((tmp_path / "blind" / "metrics.json").read_text())["stop_reason"] == "time_limit"
     assert (tmp_path / "blind" / "trajectory.png").stat().st_size > 10_000  # drawn over the robot's own map
+
+
+def test_method_presets_validate_and_bad_ones_are_refused(tmp_path, cli):
+    from conftest import REPO
+
+    from sigframe.config import load_config
+    from sigframe.errors import ConfigError
+    from sigframe.harness.methods import Method, presets
+
+    names = [m.label for m in presets()]
+    assert {"ours", "rrt-exploration", "nearest-frontier", "beta3", "beta15"} <= set(names)
+    for method in presets():  # every preset turns the shipped config into a valid one
+        load_config(REPO / "examples" / "explore-scene2.yaml", list(method.overrides))
+    assert Method.parse("rrt-exploration").overrides == ("planner.name=rrt-exploration",)
+    assert Method.parse("mine: planner.params.beta=4") == Method("mine", ("planner.params.beta=4",))
+    own = tmp_path / "slow.yaml"
+    own.write_text("description: slower robot\nset: [environment.params.robot.v_max=0.4]\n")
+    assert Method.parse(str(own)) == Method("slow", ("environment.params.robot.v_max=0.4",), "slower robot")
+    own.write_text("description: x\nsett: []\n")
+    with pytest.raises(ConfigError, match="unknown keys sett"):
+        Method.parse(str(own))
+    with pytest.raises(ConfigError, match="no such method file"):
+        Method.parse(str(tmp_path / "absent.yaml"))
+    res = cli("methods", "--json")
+    assert res.exit_code == 0 and {m["name"] for m in json.loads(res.output)} == set(names)

@@ -59,14 +59,20 @@ def _fc(features):
 
 
 def _room(props, coords=((0, 0), (0.0002, 0), (0.0002, 0.0002), (0, 0.0002), (0, 0))):
-    return {"type": "Feature", "properties": props,
-            "geometry": {"type": "Polygon", "coordinates": [[list(c) for c in coords]]}}
+    return {
+        "type": "Feature",
+        "properties": props,
+        "geometry": {"type": "Polygon", "coordinates": [[list(c) for c in coords]]},
+    }
 
 
 def test_geojson_with_no_named_rooms(tmp_path):
     path = tmp_path / "anon.geojson"
-    path.write_text(json.dumps(_fc([_room({"indoor": "room", "level": "0"}),
-                                    _room({"indoor": "room", "level": "0", "name": "Toilets"})])))
+    path.write_text(
+        json.dumps(
+            _fc([_room({"indoor": "room", "level": "0"}), _room({"indoor": "room", "level": "0", "name": "Toilets"})])
+        )
+    )
     with pytest.raises(VenueMapError, match=r"level 0 has no named shop rooms \(2 rooms, 1 named"):
         read(path, 0)
 
@@ -91,11 +97,17 @@ def test_degenerate_and_tiny_rooms_are_skipped(tmp_path, caplog):
     bowtie = ((0, 0), (0.0002, 0.0002), (0.0002, 0), (0, 0.0002), (0, 0))  # self-intersecting
     tiny = ((0, 0), (0.000001, 0), (0.000001, 0.000001), (0, 0))
     path = tmp_path / "odd.geojson"
-    path.write_text(json.dumps(_fc([
-        _room({"indoor": "room", "level": "0", "name": "Bowtie", "shop": "gift"}, bowtie),
-        _room({"indoor": "room", "level": "0", "name": "Speck", "shop": "gift"}, tiny),
-        _room({"indoor": "room", "level": "0", "name": "Fine", "shop": "gift"}),
-    ])))
+    path.write_text(
+        json.dumps(
+            _fc(
+                [
+                    _room({"indoor": "room", "level": "0", "name": "Bowtie", "shop": "gift"}, bowtie),
+                    _room({"indoor": "room", "level": "0", "name": "Speck", "shop": "gift"}, tiny),
+                    _room({"indoor": "room", "level": "0", "name": "Fine", "shop": "gift"}),
+                ]
+            )
+        )
+    )
     venue = read(path, 0)
     assert sorted(venue.names) == ["Bowtie", "Fine"]  # repaired by make_valid
     assert "Speck" not in venue.names and "skipped" in caplog.text
@@ -103,8 +115,16 @@ def test_degenerate_and_tiny_rooms_are_skipped(tmp_path, caplog):
 
 @pytest.mark.parametrize(
     "tag, levels",
-    [("0", {0}), ("0;1", {0, 1}), ("-1;0", {-1, 0}), ("0-2", {0, 1, 2}), ("-2--1", {-2, -1}),
-     ("0.5", {0.5}), (None, set()), ("roof", set())],
+    [
+        ("0", {0}),
+        ("0;1", {0, 1}),
+        ("-1;0", {-1, 0}),
+        ("0-2", {0, 1, 2}),
+        ("-2--1", {-2, -1}),
+        ("0.5", {0.5}),
+        (None, set()),
+        ("roof", set()),
+    ],
 )
 def test_parse_levels(tag, levels):
     assert parse_levels(tag) == {float(v) for v in levels}

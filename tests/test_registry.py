@@ -79,8 +79,10 @@ class LooseParams(BaseModel):
         (_cls(Params=LooseParams), "must forbid extra keys"),
         (_cls(__doc__=None), "needs a docstring"),
         (int, "is not a subclass of sigframe.Component"),
-        (_cls(Params=type("P", (Params,), {"__annotations__": {"a": int}, "a": 1})),
-         r"Params must subclass Recognizer.Params \(the params every recognizer has: h, gamma_recall\)"),
+        (
+            _cls(Params=type("P", (Params,), {"__annotations__": {"a": int}, "a": 1})),
+            r"Params must subclass Recognizer.Params \(the params every recognizer has: h, gamma_recall\)",
+        ),
     ],
 )
 def test_misdeclared_components_are_refused(cls, needle):
@@ -105,15 +107,14 @@ def test_a_failing_plugin_is_reported_and_others_still_load():
         registry.add(GoodRecognizer)
 
     good.sigframe_register_components = sigframe_register_components
+
     def register_broken(registry):
         raise RuntimeError("boom")
 
     broken.sigframe_register_components = hookimpl(register_broken)
     registry = build_registry(extra_plugins=[broken, good], entry_points=False)
     assert registry.names("recognizer") == ["good"]
-    assert [(f.plugin, f.error) for f in registry.load_failures] == [
-        ("broken_plugin", "RuntimeError: boom")
-    ]
+    assert [(f.plugin, f.error) for f in registry.load_failures] == [("broken_plugin", "RuntimeError: boom")]
 
 
 def test_params_are_validated_and_frozen():

@@ -19,7 +19,6 @@ from conftest import REPO, run_sigframe
 
 from sigframe.cache import cached_file
 
-
 # ---------------------------------------------------------------- interrupts
 
 
@@ -27,9 +26,23 @@ from sigframe.cache import cached_file
 def test_an_interrupted_episode_keeps_its_outputs(tmp_path, sig, status):
     out = tmp_path / "ep"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "sigframe", "-v", "run", REPO / "examples" / "explore-scene1.yaml", "--quiet",
-         "--set", "run.max_sim_time_s=300", "--out", out],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        [
+            sys.executable,
+            "-m",
+            "sigframe",
+            "-v",
+            "run",
+            REPO / "examples" / "explore-scene1.yaml",
+            "--quiet",
+            "--set",
+            "run.max_sim_time_s=300",
+            "--out",
+            out,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     started = threading.Event()
     stderr: list[str] = []
 
@@ -95,7 +108,7 @@ def test_cached_file_rebuilds_a_bad_entry_and_leaves_no_temporary_files(tmp_path
     def broken_build(tmp):
         tmp.write_text("not what validate wants")
 
-    with pytest.raises(Exception):
+    with pytest.raises(json.JSONDecodeError):
         cached_file(tmp_path / "other.json", broken_build, validate, "test")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["entry.json"]  # nothing half-built left
 
@@ -140,8 +153,13 @@ def _tiny_detector(path):
 
     weight = numpy_helper.from_array(np.random.default_rng(0).normal(size=(1, 3, 3, 3)).astype(np.float32), "w")
     node = helper.make_node("Conv", ["x", "w"], ["y"], pads=[1, 1, 1, 1])
-    graph = helper.make_graph([node], "tiny", [helper.make_tensor_value_info("x", TensorProto.FLOAT, [1, 3, 16, 16])],
-                              [helper.make_tensor_value_info("y", TensorProto.FLOAT, [1, 1, 16, 16])], [weight])
+    graph = helper.make_graph(
+        [node],
+        "tiny",
+        [helper.make_tensor_value_info("x", TensorProto.FLOAT, [1, 3, 16, 16])],
+        [helper.make_tensor_value_info("y", TensorProto.FLOAT, [1, 1, 16, 16])],
+        [weight],
+    )
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 13)])
     model.ir_version = 8
     onnx.save(model, str(path))
@@ -151,6 +169,7 @@ def _tiny_detector(path):
 @pytest.mark.parametrize("damage", ["truncate", "garbage"])
 def test_a_damaged_int8_model_is_rebuilt(tmp_path, monkeypatch, caplog, damage):
     import onnxruntime as ort
+
     from sigframe_plugins.spotters.int8 import quantized_detector
 
     monkeypatch.setenv("SIGFRAME_CACHE", str(tmp_path / "cache"))
@@ -159,7 +178,9 @@ def test_a_damaged_int8_model_is_rebuilt(tmp_path, monkeypatch, caplog, damage):
     images = [rng.integers(0, 255, (16, 16, 3), dtype=np.uint8) for _ in range(4)]
 
     def quantize():
-        return quantized_detector(source, lambda: images, "test/4", lambda rgb: (rgb.transpose(2, 0, 1)[None] / 255.0).astype(np.float32))
+        return quantized_detector(
+            source, lambda: images, "test/4", lambda rgb: (rgb.transpose(2, 0, 1)[None] / 255.0).astype(np.float32)
+        )
 
     built = quantize()
     if damage == "truncate":
@@ -188,8 +209,12 @@ def test_two_processes_building_the_same_prior_entry_both_succeed(tmp_path):
         print(pool.entries["Club Bouygues Telecom"].features.shape)
     """)
     env = {**os.environ, "SIGFRAME_CACHE": str(tmp_path / "cache")}
-    procs = [subprocess.Popen([sys.executable, "-c", script], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                              text=True) for _ in range(2)]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", script], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        for _ in range(2)
+    ]
     time.sleep(8.0)  # both have loaded their models and wait at the gate
     gate.touch()
     outs = [p.communicate(timeout=300) for p in procs]
@@ -207,15 +232,24 @@ def test_two_processes_building_the_same_prior_entry_both_succeed(tmp_path):
 # ---------------------------------------------------------------- config bounds and --out
 
 
-@pytest.mark.parametrize("override, field", [
-    ("run.step_s=50", "run.step_s: Input should be less than or equal to 2"),
-    ("run.max_sim_time_s=-1", "run.max_sim_time_s: Input should be greater than 0"),
-    ("control.goal_reached_m=0", "control.goal_reached_m: Input should be greater than 0"),
-    ("planner.params.beta=5000", "planner.params.beta: Input should be less than or equal to 1000"),
-    ("environment.params.robot.v_max=40", "environment.params.robot.v_max: Input should be less than or equal to 5"),
-    ("recognizer.params.gamma_recall=1.5", "recognizer.params.gamma_recall: Input should be less than or equal to 1"),
-    ("mapper.params.l_free=0.3", "mapper.params.l_free: Input should be less than 0"),
-])
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("run.step_s=50", "run.step_s: Input should be less than or equal to 2"),
+        ("run.max_sim_time_s=-1", "run.max_sim_time_s: Input should be greater than 0"),
+        ("control.goal_reached_m=0", "control.goal_reached_m: Input should be greater than 0"),
+        ("planner.params.beta=5000", "planner.params.beta: Input should be less than or equal to 1000"),
+        (
+            "environment.params.robot.v_max=40",
+            "environment.params.robot.v_max: Input should be less than or equal to 5",
+        ),
+        (
+            "recognizer.params.gamma_recall=1.5",
+            "recognizer.params.gamma_recall: Input should be less than or equal to 1",
+        ),
+        ("mapper.params.l_free=0.3", "mapper.params.l_free: Input should be less than 0"),
+    ],
+)
 def test_a_param_out_of_bounds_fails_validation_naming_the_field(override, field):
     proc = run_sigframe("validate", REPO / "examples" / "explore-scene2.yaml", "--set", override)
     assert proc.returncode == 2 and field in proc.stderr, proc.stderr

@@ -117,8 +117,11 @@ def test_h_hop_restriction_changes_the_candidates(spotter):
     from sigframe.venue.model import Landmark, VenueMap
     from sigframe.venue.topology import build_topological_graph
 
-    venue = VenueMap(tuple(Landmark(f"L{i}", n, (100.0 * i, 0.0)) for i, n in enumerate(["Alpha", "Beta", "Gamma", "Delta"])),
-                     "image", "t")
+    venue = VenueMap(
+        tuple(Landmark(f"L{i}", n, (100.0 * i, 0.0)) for i, n in enumerate(["Alpha", "Beta", "Gamma", "Delta"])),
+        "image",
+        "t",
+    )
     graph = build_topological_graph(venue, 150)
     assert candidate_names(graph, None, 1) is None
     assert candidate_names(graph, "L0", 1) == {"Alpha", "Beta"}
@@ -132,7 +135,9 @@ def test_h_hop_restriction_changes_the_candidates(spotter):
 
 
 def test_mixed_scripts_and_symbols_get_priors(spotter):
-    pool = PriorPool.build(["Café & Co 茶", "7-Eleven", "H&M"], spotter, REG.build("generator", "synth", variants=2), use_cache=False)
+    pool = PriorPool.build(
+        ["Café & Co 茶", "7-Eleven", "H&M"], spotter, REG.build("generator", "synth", variants=2), use_cache=False
+    )
     assert set(pool.names) == {"Café & Co 茶", "7-Eleven", "H&M"}
     assert all(e.features.shape[1] == 120 for e in pool.entries.values())
 
@@ -151,12 +156,20 @@ def test_prior_folder_missing_a_name(tmp_path):
         REG.build("generator", "folder", path=str(tmp_path / "nope")).generate("Alpha")
 
 
-@pytest.mark.skipif(not SHARED.exists() and not os.environ.get("CI"),
-                    reason="the paper's AnyText priors live in the shared data folder beside the repo")
+@pytest.mark.skipif(
+    not SHARED.exists() and not os.environ.get("CI"),
+    reason="the paper's AnyText priors live in the shared data folder beside the repo",
+)
 def test_diffusion_rr_with_the_papers_anytext_priors_on_simulated_scene2(spotter, scene2):
     names = sorted(s.name for s in scene2.truth().shops)
     rec = REG.build("recognizer", "retrieval", use_cache=False)
-    gen = REG.build("generator", "folder", path=str(SHARED / "anytext_priors"), names_csv=str(SHARED / "names.csv"), on_missing="skip")
+    gen = REG.build(
+        "generator",
+        "folder",
+        path=str(SHARED / "anytext_priors"),
+        names_csv=str(SHARED / "names.csv"),
+        on_missing="skip",
+    )
     rec.prepare(names, spotter, gen)
     assert "Circle K" not in rec.pool.names and len(rec.pool.names) == 8  # the priors show 十和田 instead
     hits = total = 0
@@ -261,8 +274,16 @@ def test_bench_recall_corrupt_image(tmp_path):
     (tmp_path / "labels.csv").write_text("file,text\nbad.png,A\n")
     from conftest import run_sigframe
 
-    proc = run_sigframe("bench", "recall", "--dataset", tmp_path, "--config",
-                        Path(__file__).resolve().parents[1] / "examples" / "recall" / "ocr-edit.yaml", "--out", tmp_path / "o")
+    proc = run_sigframe(
+        "bench",
+        "recall",
+        "--dataset",
+        tmp_path,
+        "--config",
+        Path(__file__).resolve().parents[1] / "examples" / "recall" / "ocr-edit.yaml",
+        "--out",
+        tmp_path / "o",
+    )
     assert proc.returncode == 2 and "bad.png: cannot decode dataset image" in proc.stderr
     assert "Traceback" not in proc.stderr
 

@@ -36,7 +36,8 @@ def test_paper_scene_worlds_have_the_map_names():
     try:
         env.reset(0)
         assert sorted(s.name for s in env.truth().shops) == sorted(
-            ["泰潮", "CHIMAC", "Circle K", "樂膳", "川濃", "大快活", "譚仔", "楠天", "華御結"])
+            ["泰潮", "CHIMAC", "Circle K", "樂膳", "川濃", "大快活", "譚仔", "楠天", "華御結"]
+        )
         # laid out at the paper's scale: a mall of about a hundred metres
         xs = [p[0] for p in env.truth().walkable[0]]
         assert 80 < max(xs) - min(xs) < 200
@@ -59,7 +60,11 @@ def test_caserne_world_builds_all_33_shops(venues):
 
 
 def test_procedural_world_is_seeded():
-    a, b, c = make(source="procedural", shops=10, seed=3), make(source="procedural", shops=10, seed=3), make(source="procedural", shops=10, seed=4)
+    a, b, c = (
+        make(source="procedural", shops=10, seed=3),
+        make(source="procedural", shops=10, seed=3),
+        make(source="procedural", shops=10, seed=4),
+    )
     try:
         names = lambda e: [s.name for s in e.truth().shops]
         for e in (a, b, c):
@@ -264,15 +269,24 @@ def test_level_with_no_rooms(tmp_path):
 
 
 def test_overlapping_degenerate_and_tiny_rooms_are_handled(tmp_path, caplog):
-    bowtie = {"type": "Feature", "properties": {"indoor": "room", "level": "0", "name": "Bow", "shop": "x"},
-              "geometry": {"type": "Polygon", "coordinates": [[[0, 7e-5], [8e-5, 14e-5], [8e-5, 7e-5], [0, 14e-5], [0, 7e-5]]]}}
-    path = _geojson(tmp_path, [
-        _poly({"indoor": "corridor", "level": "0"}, 0, 0, 40, 6),
-        _poly({"indoor": "room", "level": "0", "name": "Alpha", "shop": "x"}, 10, 6, 20, 14),
-        _poly({"indoor": "room", "level": "0", "name": "Beta", "shop": "x"}, 15, 6, 26, 14),  # overlaps Alpha
-        _poly({"indoor": "room", "level": "0", "name": "Speck", "shop": "x"}, 30, 6, 30.5, 6.5),  # tiny
-        bowtie,
-    ])
+    bowtie = {
+        "type": "Feature",
+        "properties": {"indoor": "room", "level": "0", "name": "Bow", "shop": "x"},
+        "geometry": {
+            "type": "Polygon",
+            "coordinates": [[[0, 7e-5], [8e-5, 14e-5], [8e-5, 7e-5], [0, 14e-5], [0, 7e-5]]],
+        },
+    }
+    path = _geojson(
+        tmp_path,
+        [
+            _poly({"indoor": "corridor", "level": "0"}, 0, 0, 40, 6),
+            _poly({"indoor": "room", "level": "0", "name": "Alpha", "shop": "x"}, 10, 6, 20, 14),
+            _poly({"indoor": "room", "level": "0", "name": "Beta", "shop": "x"}, 15, 6, 26, 14),  # overlaps Alpha
+            _poly({"indoor": "room", "level": "0", "name": "Speck", "shop": "x"}, 30, 6, 30.5, 6.5),  # tiny
+            bowtie,
+        ],
+    )
     env = make(source="osm", osm_path=str(path), osm_level=0)
     try:
         env.reset(0)

@@ -32,10 +32,11 @@ broken = "tiny_broken"
 py-modules = ["tiny_recognizer", "tiny_broken"]
 """
 
+
 def readme_plugin_example() -> str:
     """The Python block of the README's "Writing a plugin" section: what a user would copy."""
     text = (REPO / "README.md").read_text(encoding="utf-8")
-    section = text[text.index("## Writing a plugin"):]
+    section = text[text.index("## Writing a plugin") :]
     return section.split("```python\n", 1)[1].split("```", 1)[0]
 
 
@@ -49,9 +50,23 @@ def plugin_site(tmp_path_factory):
     (src / "tiny_broken.py").write_text("import a_module_that_does_not_exist\n")
     site = root / "site"
     subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--no-index", "--target", str(site), str(src)],
-        check=True, capture_output=True, text=True, timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-deps",
+            "--no-build-isolation",
+            "--no-index",
+            "--target",
+            str(site),
+            str(src),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     return site
 
@@ -79,12 +94,14 @@ def test_installed_plugin_is_listed_and_broken_one_is_reported(plugin_site):
 
 def test_plugin_selected_from_yaml(plugin_site, tmp_path):
     cfg = tmp_path / "c.yaml"
-    cfg.write_text(textwrap.dedent("""\
+    cfg.write_text(
+        textwrap.dedent("""\
         recognizer:
           name: tiny-reading
           params: {gamma_recall: 0.5, h: 2}
         run: {seed: 1}
-    """))
+    """)
+    )
     proc = run_sigframe("validate", cfg, "--print", env=env_with(plugin_site))
     assert proc.returncode == 0, proc.stderr
     assert "name: tiny-reading" in proc.stdout and "gamma_recall: 0.5" in proc.stdout
@@ -98,7 +115,10 @@ def test_without_the_package_the_name_is_unknown(tmp_path):
     cfg.write_text("recognizer: {name: tiny-reading}\n")
     proc = run_sigframe("validate", cfg)
     assert proc.returncode == 2
-    assert "unknown recognizer 'tiny-reading'; registered recognizers: chinese-clip, clip, ocr-edit, retrieval" in proc.stderr
+    assert (
+        "unknown recognizer 'tiny-reading'; registered recognizers: chinese-clip, clip, ocr-edit, retrieval"
+        in proc.stderr
+    )
 
 
 def test_the_readme_example_recognizes_and_observes(plugin_site):
@@ -122,8 +142,9 @@ def test_the_readme_example_recognizes_and_observes(plugin_site):
         print(json.dumps({"top": ranked[0].name, "score": ranked[0].score, "restricted": best and best.name,
                           "extra": extra}))
     """)
-    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env_with(plugin_site),
-                          timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, env=env_with(plugin_site), timeout=120
+    )
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["top"] == "Ayako Sushi" and out["score"] > 0.9

@@ -18,7 +18,8 @@ def venue_of(points, names=None):
     names = names or [f"S{i}" for i in range(len(points))]
     return VenueMap(
         landmarks=tuple(Landmark(f"L{i}", n, tuple(map(float, p))) for i, (p, n) in enumerate(zip(points, names))),
-        frame="image", source="test",
+        frame="image",
+        source="test",
     )
 
 

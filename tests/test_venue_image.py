@@ -17,8 +17,14 @@ VENUES = Path(__file__).resolve().parents[1] / "examples" / "venues"
 
 # Pin tips read by eye off the images (pixels, y down).
 SCENE2_PINS = {
-    "泰潮": (449, 143), "CHIMAC": (294, 209), "Circle K": (1003, 524), "樂膳": (1620, 571),
-    "川濃": (1438, 643), "大快活": (749, 862), "譚仔": (1174, 869), "楠天": (1299, 966),
+    "泰潮": (449, 143),
+    "CHIMAC": (294, 209),
+    "Circle K": (1003, 524),
+    "樂膳": (1620, 571),
+    "川濃": (1438, 643),
+    "大快活": (749, 862),
+    "譚仔": (1174, 869),
+    "楠天": (1299, 966),
     "華御結": (717, 1095),
 }
 SCENE1_PINS = {"梨满園": (378, 271), "Briketenia": (432, 300), "i.teeea": (565, 281), "三木屋": (653, 318)}
@@ -115,8 +121,10 @@ def test_venue_json_round_trip(tmp_path, scene2):
         ('{"landmarks": [{"name": "A", "x": "NaN", "y": 1}]}', "landmarks.0.x: Input should be a finite number"),
         ('{"landmarks": [{"name": "  ", "x": 1, "y": 1}]}', "name is blank"),
         ('{"format": "other/2", "landmarks": [{"name": "A", "x": 1, "y": 1}]}', "unsupported format"),
-        ('{"landmarks": [{"id": "a", "name": "A", "x": 1, "y": 1}, {"id": "a", "name": "B", "x": 2, "y": 1}]}',
-         "duplicate landmark ids: a"),
+        (
+            '{"landmarks": [{"id": "a", "name": "A", "x": 1, "y": 1}, {"id": "a", "name": "B", "x": 2, "y": 1}]}',
+            "duplicate landmark ids: a",
+        ),
     ],
 )
 def test_bad_venue_json(tmp_path, text, needle):

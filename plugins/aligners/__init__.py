@@ -24,8 +24,10 @@ def _refused(map_xy: np.ndarray, world_xy: np.ndarray, min_spread: float) -> boo
     why = None
     if len(map_xy) < 2:
         why = "fewer than 2 landmarks"
-    elif (np.linalg.norm(map_xy - map_xy.mean(0), axis=1).max() < 1e-6
-          or np.linalg.norm(world_xy - world_xy.mean(0), axis=1).max() < min_spread):
+    elif (
+        np.linalg.norm(map_xy - map_xy.mean(0), axis=1).max() < 1e-6
+        or np.linalg.norm(world_xy - world_xy.mean(0), axis=1).max() < min_spread
+    ):
         why = "landmarks coincide (duplicate positions)"
     if why:
         log.info("alignment refused: %s", why)
@@ -34,6 +36,7 @@ def _refused(map_xy: np.ndarray, world_xy: np.ndarray, min_spread: float) -> boo
 
 def _refine(T: Similarity2D, map_xy, world_xy, weights, loss: str = "soft_l1", f_scale: float = 2.0) -> Similarity2D:
     """Levenberg-Marquardt (scipy, robust loss) on weighted residuals world - s R map - t."""
+
     def residual(x):
         s, th, tx, ty = x
         c, sn = math.cos(th), math.sin(th)
@@ -47,8 +50,9 @@ def _refine(T: Similarity2D, map_xy, world_xy, weights, loss: str = "soft_l1", f
     return Similarity2D(float(s), float(th), (float(tx), float(ty)))
 
 
-def icp_refine(T: Similarity2D, map_xy, world_xy, all_map_xy, observed_xy, max_pair_m: float = 6.0,
-               iterations: int = 10) -> Similarity2D:
+def icp_refine(
+    T: Similarity2D, map_xy, world_xy, all_map_xy, observed_xy, max_pair_m: float = 6.0, iterations: int = 10
+) -> Similarity2D:
     """ICP between every venue landmark (mapped by T) and every observed text instance (paper IV-C).
 
     Nearest-neighbour pairs closer than ``max_pair_m`` join the recognised
@@ -90,8 +94,14 @@ def _finish(T: Similarity2D, map_xy, world_xy, threshold: float) -> Similarity2D
     err = np.linalg.norm(T.apply(map_xy) - world_xy, axis=1)
     inl = err < threshold
     rms = float(np.sqrt(np.mean(err[inl] ** 2))) if inl.any() else float("inf")
-    log.info("alignment: scale %.4f, theta %.1f deg, %d/%d inliers, rms %.2f m",
-             T.scale, math.degrees(T.theta), int(inl.sum()), len(err), rms)
+    log.info(
+        "alignment: scale %.4f, theta %.1f deg, %d/%d inliers, rms %.2f m",
+        T.scale,
+        math.degrees(T.theta),
+        int(inl.sum()),
+        len(err),
+        rms,
+    )
     return Similarity2D(T.scale, T.theta, T.t, int(inl.sum()), rms)
 
 
@@ -114,7 +124,9 @@ class MagsacAligner(Aligner):
         inlier_m: float = Field(6.0, gt=0, le=100, description="residual threshold reported as inliers (m)")
         max_hypotheses: int = Field(2000, ge=1, le=1_000_000)
         min_spread_m: float = Field(1.0, gt=0, le=1000, description="world landmarks closer than this are degenerate")
-        icp: bool = Field(False, description="refine with ICP against every observed text instance (not yet evaluated in episodes)")
+        icp: bool = Field(
+            False, description="refine with ICP against every observed text instance (not yet evaluated in episodes)"
+        )
         seed: int = Field(0, ge=0, le=2**32 - 1)
 
     def _weights(self, r: np.ndarray) -> np.ndarray:
@@ -162,7 +174,9 @@ class RansacAligner(Aligner):
     class Params(Params):
         threshold_m: float = Field(6.0, gt=0, le=100, description="RANSAC reprojection threshold (m)")
         min_spread_m: float = Field(1.0, gt=0, le=1000)
-        icp: bool = Field(False, description="refine with ICP against every observed text instance (not yet evaluated in episodes)")
+        icp: bool = Field(
+            False, description="refine with ICP against every observed text instance (not yet evaluated in episodes)"
+        )
 
     def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy=None, observed_xy=None) -> Similarity2D | None:
         import cv2
@@ -173,8 +187,12 @@ class RansacAligner(Aligner):
         if len(map_xy) == 2:
             T = Similarity2D.from_two(map_xy, world_xy)
         else:
-            M, inl = cv2.estimateAffinePartial2D(map_xy.astype(np.float32), world_xy.astype(np.float32),
-                                                 method=cv2.RANSAC, ransacReprojThreshold=self.params.threshold_m)
+            M, inl = cv2.estimateAffinePartial2D(
+                map_xy.astype(np.float32),
+                world_xy.astype(np.float32),
+                method=cv2.RANSAC,
+                ransacReprojThreshold=self.params.threshold_m,
+            )
             if M is None:
                 return None
             scale = float(math.hypot(M[0, 0], M[1, 0]))

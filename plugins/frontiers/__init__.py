@@ -37,7 +37,9 @@ class GridFrontiers(FrontierDetector):
     class Params(Params):
         min_cluster_cells: int = Field(8, ge=1, le=100_000)
         gain_radius_m: float = Field(3.0, gt=0, le=50)
-        min_gain_m2: float = Field(1.0, ge=0, le=10_000, description="frontiers with less unknown area around are dropped")
+        min_gain_m2: float = Field(
+            1.0, ge=0, le=10_000, description="frontiers with less unknown area around are dropped"
+        )
         clearance_m: float = Field(0.35, ge=0, le=5)
 
     def detect(self, grid: OccupancyGrid, pose: Pose2D) -> list[Frontier]:
@@ -62,7 +64,7 @@ class GridFrontiers(FrontierDetector):
         for k in range(1, n):
             if stats[k, cv2.CC_STAT_AREA] < p.min_cluster_cells:
                 continue
-            rows, cols = ys[bounds[k - 1]: bounds[k]], xs[bounds[k - 1]: bounds[k]]
+            rows, cols = ys[bounds[k - 1] : bounds[k]], xs[bounds[k - 1] : bounds[k]]
             cx, cy = centroids[k]
             j = int(np.argmin((cols - cx) ** 2 + (rows - cy) ** 2))  # the member cell nearest the centroid
             points.append(grid.to_world(np.array([[rows[j], cols[j]]]))[0])
@@ -136,15 +138,16 @@ class RrtFrontiers(FrontierDetector):
         if self._global is None:
             self._global = robot[None]
         self._global, found_g = self._grow(self._global, state, grid, p.global_eta_m, lo, hi, p.iterations)
-        _, found_l = self._grow(robot[None], state, grid, p.local_eta_m, robot - p.local_radius_m,
-                                robot + p.local_radius_m, p.iterations)
+        _, found_l = self._grow(
+            robot[None], state, grid, p.local_eta_m, robot - p.local_radius_m, robot + p.local_radius_m, p.iterations
+        )
         self._points.extend(found_g + found_l)
         # filter: keep points still on a frontier, merge near ones
         kept: list[np.ndarray] = []
         for pt in self._points:
             cell = grid.to_cell(pt)[0]
             r, c = cell
-            win = state[max(0, r - 3): r + 4, max(0, c - 3): c + 4]
+            win = state[max(0, r - 3) : r + 4, max(0, c - 3) : c + 4]
             if not win.size or state[np.clip(r, 0, grid.shape[0] - 1), np.clip(c, 0, grid.shape[1] - 1)] == OCCUPIED:
                 continue
             if not (win == UNKNOWN).any() or not (win == FREE).any():

@@ -50,10 +50,19 @@ def _instance(k: int, region: TextRegion, centre: np.ndarray, obs: Observation, 
     cam = obs.world_T_camera[:3, 3]
     d = centre[:2] - cam[:2]
     n = -d / (np.linalg.norm(d) or 1.0)  # from the sign back towards where it was read
-    return TextInstance(k, centre, region.feature.astype(np.float32).copy(),
-                        None if region.char_probs is None else region.char_probs.astype(np.float32).copy(),
-                        1, [(region.text, region.score)], n, obs.t, obs.t, region.area,
-                        encode_crop(region.crop) if keep_crop else None)
+    return TextInstance(
+        k,
+        centre,
+        region.feature.astype(np.float32).copy(),
+        None if region.char_probs is None else region.char_probs.astype(np.float32).copy(),
+        1,
+        [(region.text, region.score)],
+        n,
+        obs.t,
+        obs.t,
+        region.area,
+        encode_crop(region.crop) if keep_crop else None,
+    )
 
 
 def thumbnail(crop: np.ndarray | None, max_side: int = CROP_MAX_SIDE) -> np.ndarray | None:
@@ -127,8 +136,9 @@ class Ovir3dFusion(Fusion):
                 if cos is not None and cos > best_cos:
                     best, best_cos = inst, cos
             # encode the crop only when the bank keeps it: as a new instance, or a larger view of one
-            new = _instance(self._next_id, region, centre, obs,
-                            keep_crop=best is None or region.area > best.best_region_px)
+            new = _instance(
+                self._next_id, region, centre, obs, keep_crop=best is None or region.area > best.best_region_px
+            )
             if best is None:
                 self._bank.append(new)
                 self._next_id += 1

@@ -193,8 +193,6 @@ def _perspective_coeffs(w, h, d, rng):
     return (m.ravel() / m[2, 2])[:8].tolist()
 
 
-
-
 class DiffusersGenerator(Generator):
     """DiffusionRR priors from a text-to-image diffusion pipeline (paper IV-B: AnyText), local weights.
 
@@ -224,12 +222,16 @@ class DiffusersGenerator(Generator):
     def pipeline(self):
         p = self.params
         if p.model_path is None or not Path(p.model_path).is_dir():
-            raise InputError(f"generator.params.model_path: diffusers needs a local pipeline folder, got {p.model_path}")
+            raise InputError(
+                f"generator.params.model_path: diffusers needs a local pipeline folder, got {p.model_path}"
+            )
         try:
             import torch
             from diffusers import DiffusionPipeline
         except ImportError as err:
-            raise InputError(f"the diffusers generator needs torch and diffusers: pip install 'sigframe[ml]' ({err})") from None
+            raise InputError(
+                f"the diffusers generator needs torch and diffusers: pip install 'sigframe[ml]' ({err})"
+            ) from None
         dtype = torch.float16 if p.device.startswith("cuda") else torch.float32
         kwargs = {"dtype": dtype}
         if p.custom_pipeline:
@@ -247,9 +249,16 @@ class DiffusersGenerator(Generator):
         p = self.params
         prompt = (p.prompt_cjk if _needs_cjk(name) else p.prompt).format(name)
         seed = p.seed + int(hashlib.sha1(name.encode()).hexdigest()[:6], 16)
-        out = self.pipeline(prompt, num_images_per_prompt=p.images_per_name, num_inference_steps=p.steps,
-                            guidance_scale=p.guidance_scale, height=p.size_px, width=p.size_px,
-                            generator=torch.Generator(device=p.device).manual_seed(seed), output_type="np")
+        out = self.pipeline(
+            prompt,
+            num_images_per_prompt=p.images_per_name,
+            num_inference_steps=p.steps,
+            guidance_scale=p.guidance_scale,
+            height=p.size_px,
+            width=p.size_px,
+            generator=torch.Generator(device=p.device).manual_seed(seed),
+            output_type="np",
+        )
         return [np.clip(np.asarray(img) * 255, 0, 255).astype(np.uint8) for img in out.images]
 
 

@@ -74,7 +74,9 @@ class LogOddsMapper(Mapper):
         obstacle = ok & (h > p.z_min) & (h < p.z_max)
         ground = ok & (h <= p.z_min)
         grid = self._grid
-        az = ((np.arctan2(rel[:, 1], rel[:, 0]) + math.pi) / (2 * math.pi) * p.azimuth_bins).astype(int) % p.azimuth_bins
+        az = ((np.arctan2(rel[:, 1], rel[:, 0]) + math.pi) / (2 * math.pi) * p.azimuth_bins).astype(
+            int
+        ) % p.azimuth_bins
         # carve: along each azimuth up to its nearest obstacle, else its farthest floor return
         reach = np.zeros(p.azimuth_bins)
         np.maximum.at(reach, az[ground], dist[ground])
@@ -106,7 +108,9 @@ class LogOddsMapper(Mapper):
 
             before = np.zeros_like(hits)
             prev = self._prev_hits - (r0, c0)
-            prev = prev[(prev[:, 0] >= 0) & (prev[:, 0] < hits.shape[0]) & (prev[:, 1] >= 0) & (prev[:, 1] < hits.shape[1])]
+            prev = prev[
+                (prev[:, 0] >= 0) & (prev[:, 0] < hits.shape[0]) & (prev[:, 1] >= 0) & (prev[:, 1] < hits.shape[1])
+            ]
             before[prev[:, 0], prev[:, 1]] = True
             seen_before = cv2.dilate(before.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
             static = hits & seen_before

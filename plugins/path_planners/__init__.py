@@ -27,7 +27,9 @@ def _prepare(grid: OccupancyGrid, start, goal, robot_radius, allow_unknown, snap
     return sub, ok, s, g
 
 
-def _simplify(points: np.ndarray, ok: np.ndarray, sub: OccupancyGrid, stride: int = 5, window: int = 40) -> list[tuple[float, float]]:
+def _simplify(
+    points: np.ndarray, ok: np.ndarray, sub: OccupancyGrid, stride: int = 5, window: int = 40
+) -> list[tuple[float, float]]:
     """Drop waypoints while the straight line between the kept ones stays traversable.
 
     The cell path is thinned to every ``stride``-th cell first, and each
@@ -61,7 +63,9 @@ class GridAStar(PathPlanner):
     class Params(Params):
         allow_unknown: bool = Field(True, description="plan through unknown cells (at extra cost)")
         unknown_cost: float = Field(3.0, ge=1, le=1000, description="cost of an unknown cell relative to a free one")
-        snap_m: float = Field(1.5, ge=0, le=20, description="start/goal moved to the nearest traversable cell within this")
+        snap_m: float = Field(
+            1.5, ge=0, le=20, description="start/goal moved to the nearest traversable cell within this"
+        )
 
     def plan(self, grid, start, goal, robot_radius):
         from skimage.graph import MCP_Geometric

@@ -59,8 +59,13 @@ class SignageAwarePlanner(_DistanceCostPlanner):
 
     class Params(TableIParams):
         beta: float = Field(9.0, ge=0, le=1000, description="Table I beta: exploration-exploitation balance")
-        near_subgoal_m: float = Field(0.0, ge=0, le=1000, description="within this of the predicted landmark, score frontiers by information gain "
-            "instead of its direction (beyond the paper; 0, the default: Eq. 3 everywhere)")
+        near_subgoal_m: float = Field(
+            0.0,
+            ge=0,
+            le=1000,
+            description="within this of the predicted landmark, score frontiers by information gain "
+            "instead of its direction (beyond the paper; 0, the default: Eq. 3 everywhere)",
+        )
 
     def frontier_utility(self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None) -> float:
         q = self.params
@@ -105,7 +110,9 @@ class RrtExplorationPlanner(_DistanceCostPlanner):
         best = None
         for f in frontiers:
             fx = np.asarray(f.xy)
-            u = q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * min(1.0, f.gain / q.gain_norm_m2) - q.eta * float(np.linalg.norm(p - fx))
+            u = q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * min(
+                1.0, f.gain / q.gain_norm_m2
+            ) - q.eta * float(np.linalg.norm(p - fx))
             if best is None or u > best.utility:
                 best = Goal(f.xy, None, "frontier", u)
         return best

@@ -68,7 +68,11 @@ class RetrievalRecognizer(Recognizer):
 
 def _normalise(text: str) -> str:
     text = unicodedata.normalize("NFKC", text)
-    return "".join(ch for ch in unicodedata.normalize("NFKD", text) if not unicodedata.combining(ch)).casefold().replace(" ", "")
+    return (
+        "".join(ch for ch in unicodedata.normalize("NFKD", text) if not unicodedata.combining(ch))
+        .casefold()
+        .replace(" ", "")
+    )
 
 
 def _string_similarity(evidence: TextEvidence, name: str) -> float:

@@ -28,7 +28,9 @@ class ClipRecognizer(Recognizer):
     processor_class: ClassVar[str] = "CLIPProcessor"
 
     class Params(Recognizer.Params):
-        model_path: Path | None = Field(None, description="local transformers model folder (config, weights, processor)")
+        model_path: Path | None = Field(
+            None, description="local transformers model folder (config, weights, processor)"
+        )
         prompt: str = Field("a sign of a store with {} written on it", description="the paper's prompt")
 
     def prepare(self, names: Sequence[str], spotter: Spotter | None, generator: Generator | None) -> None:
@@ -51,8 +53,9 @@ class ClipRecognizer(Recognizer):
         self._torch = torch
         self.names = list(dict.fromkeys(names))
         with torch.no_grad():
-            tokens = self.processor(text=[self.params.prompt.format(n) for n in self.names],
-                                    return_tensors="pt", padding=True)
+            tokens = self.processor(
+                text=[self.params.prompt.format(n) for n in self.names], return_tensors="pt", padding=True
+            )
             emb = _features(self.model.get_text_features(**tokens))
         self.text_emb = torch.nn.functional.normalize(emb, dim=-1).numpy()
 
@@ -68,8 +71,9 @@ class ClipRecognizer(Recognizer):
             raise InputError(f"{self.name} needs the region's image: use a spotter that keeps crops (ppocr)")
         image = self.embed_image(evidence.crop)
         index = {n: i for i, n in enumerate(self.names)}
-        return top_k({n: float(self.text_emb[index[n]] @ image) for n in restrict(self.names, candidates)},
-                     len(self.names))
+        return top_k(
+            {n: float(self.text_emb[index[n]] @ image) for n in restrict(self.names, candidates)}, len(self.names)
+        )
 
 
 class ChineseClipRecognizer(ClipRecognizer):

@@ -24,7 +24,9 @@ class TspRoute(RoutePlanner):
     name: ClassVar[str] = "tsp"
 
     class Params(Params):
-        gamma_map: float = Field(150.0, gt=0, le=1e6, description="Table I gamma_map: edge threshold, in venue-map units (px)")
+        gamma_map: float = Field(
+            150.0, gt=0, le=1e6, description="Table I gamma_map: edge threshold, in venue-map units (px)"
+        )
         start: str | None = Field(None, description="start landmark (id or name); none: free ends")
 
     def plan(self, venue: VenueMap, start: str | None = None, seed: int = 0) -> LandmarkRoute:

@@ -62,7 +62,12 @@ class PPOCRSpotter(Spotter):
     name: ClassVar[str] = "ppocr"
 
     class Params(Params):
-        det_limit_side_len: int = Field(512, ge=320, le=4096, description="longest side fed to the detector (512: best recall and speed on the simulated bench)")
+        det_limit_side_len: int = Field(
+            512,
+            ge=320,
+            le=4096,
+            description="longest side fed to the detector (512: best recall and speed on the simulated bench)",
+        )
         det_limit_type: str = Field("max", pattern="^(max|min)$")
         det_thresh: float = Field(0.3, ge=0, le=1, description="DB binarisation threshold")
         det_box_thresh: float = Field(0.5, ge=0, le=1, description="DB box score threshold")
@@ -72,9 +77,11 @@ class PPOCRSpotter(Spotter):
         rec_batch: int = Field(8, ge=1, le=256)
         threads: int = Field(2, ge=1, le=256, description="onnxruntime intra-op threads")
         det_precision: Literal["fp32", "int8"] = Field(
-            "fp32", description="int8: the detector quantised after training (cached; calibration below)")
+            "fp32", description="int8: the detector quantised after training (cached; calibration below)"
+        )
         det_calibration_dir: Path | None = Field(
-            None, description="int8 calibration images (your camera's frames); none: synthetic text images")
+            None, description="int8 calibration images (your camera's frames); none: synthetic text images"
+        )
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)
@@ -82,8 +89,14 @@ class PPOCRSpotter(Spotter):
 
         p = self.params
         self._pre = DetPreProcess(p.det_limit_side_len, p.det_limit_type, [0.5, 0.5, 0.5], [0.5, 0.5, 0.5])
-        self._post = DBPostProcess(thresh=p.det_thresh, box_thresh=p.det_box_thresh, max_candidates=1000,
-                                   unclip_ratio=p.unclip_ratio, use_dilation=True, score_mode="fast")
+        self._post = DBPostProcess(
+            thresh=p.det_thresh,
+            box_thresh=p.det_box_thresh,
+            max_candidates=1000,
+            unclip_ratio=p.unclip_ratio,
+            use_dilation=True,
+            score_mode="fast",
+        )
         self._det_model = self._detector_model()
         self._det, self._rec, self._chars = _sessions(p.threads, self._det_model)
 

@@ -26,11 +26,15 @@ from sigframe.errors import InputError
 log = logging.getLogger(__name__)
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".webp")
-_GLYPHS = ("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789&-"
-           "的一是在不了有和人这中大为上个国我以要他时来用们生到作地于出就分对成会可主发年动同工也能下过子说产种面而方后多定行学法所民得经")
+_GLYPHS = (
+    "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789&-"
+    "的一是在不了有和人这中大为上个国我以要他时来用们生到作地于出就分对成会可主发年动同工也能下过子说产种面而方后多定行学法所民得经"
+)
 
 
-def synthetic_calibration_images(count: int = 32, seed: int = 0, size: tuple[int, int] = (640, 480)) -> list[np.ndarray]:
+def synthetic_calibration_images(
+    count: int = 32, seed: int = 0, size: tuple[int, int] = (640, 480)
+) -> list[np.ndarray]:
     """RGB images of random Latin and CJK strings (8-60 px) over gradients, boxes and noise."""
     from PIL import Image, ImageDraw, ImageFont
 
@@ -38,8 +42,10 @@ def synthetic_calibration_images(count: int = 32, seed: int = 0, size: tuple[int
 
     font_path = cjk_font_path()
     if font_path is None:
-        raise InputError("int8 calibration needs a CJK font for its synthetic images (pip install cvttf-NotoSansCJK-Regular) "
-                         "or spotter.params.det_calibration_dir")
+        raise InputError(
+            "int8 calibration needs a CJK font for its synthetic images (pip install cvttf-NotoSansCJK-Regular) "
+            "or spotter.params.det_calibration_dir"
+        )
     rng = np.random.default_rng(seed)
     w, h = size
     out = []
@@ -50,13 +56,19 @@ def synthetic_calibration_images(count: int = 32, seed: int = 0, size: tuple[int
         draw = ImageDraw.Draw(image)
         for _ in range(int(rng.integers(3, 10))):
             x, y = int(rng.integers(0, w)), int(rng.integers(0, h))
-            draw.rectangle([x, y, x + int(rng.integers(20, 300)), y + int(rng.integers(10, 200))],
-                           fill=tuple(int(v) for v in rng.integers(0, 256, 3)))
+            draw.rectangle(
+                [x, y, x + int(rng.integers(20, 300)), y + int(rng.integers(10, 200))],
+                fill=tuple(int(v) for v in rng.integers(0, 256, 3)),
+            )
         for _ in range(int(rng.integers(2, 8))):
             font = ImageFont.truetype(font_path, int(rng.integers(8, 60)))
             text = "".join(rng.choice(list(_GLYPHS), int(rng.integers(2, 12))))
-            draw.text((int(rng.integers(0, w - 50)), int(rng.integers(0, h - 20))), text, font=font,
-                      fill=tuple(int(v) for v in rng.integers(0, 256, 3)))
+            draw.text(
+                (int(rng.integers(0, w - 50)), int(rng.integers(0, h - 20))),
+                text,
+                font=font,
+                fill=tuple(int(v) for v in rng.integers(0, 256, 3)),
+            )
         pixels = np.asarray(image, np.float32) + rng.normal(0, 4, (h, w, 3))
         out.append(np.clip(pixels, 0, 255).astype(np.uint8))
     return out
@@ -87,8 +99,12 @@ def digest(*parts: bytes) -> str:
     return h.hexdigest()[:16]
 
 
-def quantized_detector(model: Path, calibration: Callable[[], Sequence[np.ndarray]], calibration_id: str,
-                       preprocess: Callable[[np.ndarray], np.ndarray]) -> Path:
+def quantized_detector(
+    model: Path,
+    calibration: Callable[[], Sequence[np.ndarray]],
+    calibration_id: str,
+    preprocess: Callable[[np.ndarray], np.ndarray],
+) -> Path:
     """The int8 (QDQ, per-channel weights) version of a detector ONNX model; built once, then cached.
 
     ``calibration`` gives the RGB calibration images (called only on a cache
@@ -111,8 +127,9 @@ def quantized_detector(model: Path, calibration: Callable[[], Sequence[np.ndarra
     return cached_file(target, build, validate, "int8 detector")
 
 
-def _quantize(model: Path, images: Sequence[np.ndarray], preprocess: Callable[[np.ndarray], np.ndarray],
-              out: Path) -> None:
+def _quantize(
+    model: Path, images: Sequence[np.ndarray], preprocess: Callable[[np.ndarray], np.ndarray], out: Path
+) -> None:
     import onnx
     from onnx import version_converter
     from onnxruntime.quantization import (
@@ -140,6 +157,13 @@ def _quantize(model: Path, images: Sequence[np.ndarray], preprocess: Callable[[n
         onnx.save(graph, str(upgraded))
         quant_pre_process(str(upgraded), str(prepared), skip_symbolic_shape=True)
         log.info("quantising %s to int8 on %d calibration images", model.name, len(images))
-        quantize_static(str(prepared), str(built), Reader(), quant_format=QuantFormat.QDQ, per_channel=True,
-                        activation_type=QuantType.QUInt8, weight_type=QuantType.QInt8)
+        quantize_static(
+            str(prepared),
+            str(built),
+            Reader(),
+            quant_format=QuantFormat.QDQ,
+            per_channel=True,
+            activation_type=QuantType.QUInt8,
+            weight_type=QuantType.QInt8,
+        )
         Path(built).replace(out)

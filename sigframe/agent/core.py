@@ -133,24 +133,34 @@ class SignageAgent:
 
     def step(self, obs: Observation) -> AgentStep:
         """Algorithm 1 on one observation: the command to execute, or why the search is over."""
-        step = AgentStep(obs.t, obs)
-        self.trajectory.append((obs.t, obs.pose.x, obs.pose.y, obs.pose.yaw))
-        self.parts.mapper.integrate(obs)  # line 3
-        self._understand_signage(obs, step)  # lines 5-11
-        step.viewpoints = self._viewpoints()
-        if len(self.found) >= 2:
-            self._align(obs.pose, obs.t)
-        step.subgoal = self.subgoal
+        step = self.perceive(obs)
         step.stop = self._search_over(obs.t)
         if step.stop is None:  # lines 13-14
-            step.stop = self.goals.update(self.grid, obs.pose, obs.t, bool(obs.meta.get("bumped")),
-                                          step.viewpoints, self.subgoal)
+            step.stop = self.goals.update(
+                self.grid, obs.pose, obs.t, bool(obs.meta.get("bumped")), step.viewpoints, self.subgoal
+            )
             step.replanned = self.goals.replanned
         step.frontiers, step.candidate_viewpoints = self.goals.frontiers, self.goals.viewpoints
         step.goal, step.path = self.goals.goal, self.goals.path
         if step.stop is None:
             step.command = self.goals.command(obs.pose)
         return step
+
+    def perceive(self, obs: Observation) -> AgentStep:
+        """Algorithm 1's sensing half on one observation: map (line 3), understand signage (lines 5-11), align
+        the venue map and place the next landmark (Eq. 3's g). No decision: a policy of one's own may act on it."""
+        step = AgentStep(obs.t, obs)
+        self.trajectory.append((obs.t, obs.pose.x, obs.pose.y, obs.pose.yaw))
+        self.parts.mapper.integrate(obs)
+        self._understand_signage(obs, step)
+        step.viewpoints = self._viewpoints()
+        if len(self.found) >= 2:
+            self._align(obs.pose, obs.t)
+        step.subgoal = self.subgoal
+        return step
+
+    def all_landmarks_found(self) -> bool:
+        return set(self.id_of_name.values()) <= set(self.found)
 
     # ------------------------------------------------------------ signage understanding (IV-B)
 
@@ -209,16 +219,28 @@ class SignageAgent:
         run, recognizer = self.run, self.parts.recognizer
         confirm = run.confirm_score if run.confirm_score is not None else recognizer.params.gamma_recall
         confirmed = {name: e for name, e in self.signage.entries.items() if e.score >= confirm}
-        return sign_viewpoints(self.parts.fusion.instances, confirmed, self.grid, self.goals.visited,
-                               run.viewpoint_min_score, confirm, self.control.found_nearby_m, run.viewpoint_distance_m)
+        return sign_viewpoints(
+            self.parts.fusion.instances,
+            confirmed,
+            self.grid,
+            self.goals.visited,
+            run.viewpoint_min_score,
+            confirm,
+            self.control.found_nearby_m,
+            run.viewpoint_distance_m,
+        )
 
     # ------------------------------------------------------------ the venue map in the world (IV-C)
 
     def _align(self, pose: Pose2D, t: float) -> None:
         ids = list(self.found)
         observed = np.array([inst.centroid[:2] for inst in self.parts.fusion.instances]).reshape(-1, 2)
-        T = self.parts.aligner.fit(np.array([self.venue_xy[i] for i in ids]), np.array([self.found[i] for i in ids]),
-                                   np.array(list(self.venue_xy.values())), observed)
+        T = self.parts.aligner.fit(
+            np.array([self.venue_xy[i] for i in ids]),
+            np.array([self.found[i] for i in ids]),
+            np.array(list(self.venue_xy.values())),
+            observed,
+        )
         if T is not None:
             self.alignment = T
             self.subgoal = self._subgoal(T, pose, t)
@@ -243,15 +265,19 @@ class SignageAgent:
         g = T.apply(self.venue_xy[nxt])[0]
         if not self.subgoals or self.subgoals[-1][1] != nxt:
             self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
-        if run.subgoal_patience_s is not None and math.hypot(g[0] - pose.x, g[1] - pose.y) < self.control.subgoal_near_m:
+        if (
+            run.subgoal_patience_s is not None
+            and math.hypot(g[0] - pose.x, g[1] - pose.y) < self.control.subgoal_near_m
+        ):
             since = self._near_since.setdefault(nxt, t)
             if t - since > run.subgoal_patience_s:
                 log.info("t=%.1f passing over landmark %s: not recognised near its predicted place", t, nxt)
                 self._passed.add(nxt)
                 self._near_since.pop(nxt)
         if run.subgoal_max_std_m is not None:
-            std = prediction_std([self.venue_xy[i] for i in found], self.venue_xy[nxt],
-                                 max(run.landmark_sigma_m, T.rms))[0]
+            std = prediction_std(
+                [self.venue_xy[i] for i in found], self.venue_xy[nxt], max(run.landmark_sigma_m, T.rms)
+            )[0]
             if std > run.subgoal_max_std_m:
                 return None
         return g
@@ -259,7 +285,7 @@ class SignageAgent:
     # ------------------------------------------------------------ stopping and metrics
 
     def _search_over(self, t: float) -> str | None:
-        if set(self.id_of_name.values()) <= set(self.found):
+        if self.all_landmarks_found():
             return "all_landmarks"
         if t >= self.run.max_sim_time_s:
             return "time_limit"
@@ -281,9 +307,15 @@ class SignageAgent:
             "stop_reason": stop_reason,
             "replan_ms_median": _median(self.goals.replan_ms),
             "perception_ms_median": _median(self.perception_ms),
-            "alignment": None if T is None else {
-                "scale": T.scale, "theta_deg": math.degrees(T.theta), "t": list(T.t), "inliers": T.inliers,
-                "rms_m": T.rms},
+            "alignment": None
+            if T is None
+            else {
+                "scale": T.scale,
+                "theta_deg": math.degrees(T.theta),
+                "t": list(T.t),
+                "inliers": T.inliers,
+                "rms_m": T.rms,
+            },
         }
 
 

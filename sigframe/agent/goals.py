@@ -66,8 +66,15 @@ class GoalKeeper:
         """Paths keep the footprint plus a safety margin from walls: the map is noisy near them."""
         return self.robot.radius_m + self.run.safety_margin_m
 
-    def update(self, grid: OccupancyGrid, pose: Pose2D, t: float, bumped: bool, viewpoints: Sequence[Viewpoint],
-               subgoal: np.ndarray | None) -> str | None:
+    def update(
+        self,
+        grid: OccupancyGrid,
+        pose: Pose2D,
+        t: float,
+        bumped: bool,
+        viewpoints: Sequence[Viewpoint],
+        subgoal: np.ndarray | None,
+    ) -> str | None:
         """Keep or replace the goal and its path for this step; a stop reason, or None to go on."""
         self.replanned = False
         reached = self._reached_now = self._reached(pose)
@@ -141,14 +148,22 @@ class GoalKeeper:
         if t - self._goal_started > allowed:
             self._give_up(t)
 
-    def _choose(self, best: Goal | None, frontiers: Sequence[Frontier], viewpoints: Sequence[Viewpoint],
-                pose: Pose2D, t: float, reached: bool) -> None:
+    def _choose(
+        self,
+        best: Goal | None,
+        frontiers: Sequence[Frontier],
+        viewpoints: Sequence[Viewpoint],
+        pose: Pose2D,
+        t: float,
+        reached: bool,
+    ) -> None:
         """Commit to the current goal unless ``best`` beats it by the switch margin plus the progress made."""
         here = (pose.x, pose.y)
         g = self.goal
         if g is not None and not reached and best is not None:
             valid = (g.kind == "viewpoint" and any(v.instance_id == g.ref for v in viewpoints)) or (
-                g.kind == "frontier" and any(math.dist(f.xy, g.xy) < self.control.goal_kept_m for f in frontiers))
+                g.kind == "frontier" and any(math.dist(f.xy, g.xy) < self.control.goal_kept_m for f in frontiers)
+            )
             progress = self.planner.progress_utility(self._goal_d0 - math.dist(here, g.xy))
             if valid and best.utility <= g.utility + progress + self.run.switch_margin:
                 return

@@ -27,9 +27,16 @@ def place_viewpoint(centroid, normal, grid: OccupancyGrid, distance: float) -> P
     return None
 
 
-def sign_viewpoints(instances: Iterable[TextInstance], confirmed: Mapping[str, SignageEntry], grid: OccupancyGrid,
-                    visited: set[int], min_score: float, confirm_score: float, found_nearby_m: float,
-                    distance_m: float) -> list[Viewpoint]:
+def sign_viewpoints(
+    instances: Iterable[TextInstance],
+    confirmed: Mapping[str, SignageEntry],
+    grid: OccupancyGrid,
+    visited: set[int],
+    min_score: float,
+    confirm_score: float,
+    found_nearby_m: float,
+    distance_m: float,
+) -> list[Viewpoint]:
     """A viewpoint for every text instance that may be a landmark not found yet.
 
     An instance gets one when its best recognition score is at least
@@ -43,7 +50,9 @@ def sign_viewpoints(instances: Iterable[TextInstance], confirmed: Mapping[str, S
         if score is None or score < min_score or inst.id in visited:
             continue
         done = confirmed.get(inst.best_name)
-        if done is not None and (score >= confirm_score or math.dist(done.centroid[:2], inst.centroid[:2]) < found_nearby_m):
+        if done is not None and (
+            score >= confirm_score or math.dist(done.centroid[:2], inst.centroid[:2]) < found_nearby_m
+        ):
             continue
         pose = place_viewpoint(inst.centroid, inst.normal, grid, distance_m)
         if pose is not None:

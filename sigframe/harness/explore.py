@@ -53,7 +53,13 @@ class Trial:
 
     @property
     def key(self) -> dict[str, Any]:
-        return {"method": self.method, "venue": self.venue, "start": self.start, "seed": self.seed, "out": str(self.out)}
+        return {
+            "method": self.method,
+            "venue": self.venue,
+            "start": self.start,
+            "seed": self.seed,
+            "out": str(self.out),
+        }
 
     start_param: str | None = DEFAULT_START_PARAM
 
@@ -62,8 +68,15 @@ class Trial:
         return [*self.overrides, f"run.seed={self.seed}", *start]
 
 
-def plan_trials(configs: list[Path], methods: list[Method], starts: int, trials: int, out: Path,
-                overrides: tuple[str, ...] = (), start_param: str | None = DEFAULT_START_PARAM) -> list[Trial]:
+def plan_trials(
+    configs: list[Path],
+    methods: list[Method],
+    starts: int,
+    trials: int,
+    out: Path,
+    overrides: tuple[str, ...] = (),
+    start_param: str | None = DEFAULT_START_PARAM,
+) -> list[Trial]:
     """Every (method, venue, start point, seed) trial; ``start_param`` is the config key that picks a start point
     (the simulated mall's ``robot.start_choice``; None for environments without start points, with one start)."""
     if starts > 1 and not start_param:
@@ -73,9 +86,22 @@ def plan_trials(configs: list[Path], methods: list[Method], starts: int, trials:
         raise ConfigError(f"venue configs must have distinct file names, got {', '.join(map(str, configs))}")
     if len({m.label for m in methods}) != len(methods):
         raise ConfigError(f"method labels must be distinct, got {', '.join(m.label for m in methods)}")
-    return [Trial(cfg, cfg.stem, m.label, k, s, (*overrides, *m.overrides),
-                  out / "trials" / m.label / cfg.stem / f"start{k}" / f"seed{s}", start_param)
-            for m in methods for cfg in configs for k in range(starts) for s in range(trials)]
+    return [
+        Trial(
+            cfg,
+            cfg.stem,
+            m.label,
+            k,
+            s,
+            (*overrides, *m.overrides),
+            out / "trials" / m.label / cfg.stem / f"start{k}" / f"seed{s}",
+            start_param,
+        )
+        for m in methods
+        for cfg in configs
+        for k in range(starts)
+        for s in range(trials)
+    ]
 
 
 def run_trial(trial: Trial) -> dict[str, Any]:
@@ -120,8 +146,11 @@ def shared_oracle(cfg, folder: Path) -> dict[str, Any]:
     from ..registry import Kind
 
     env = cfg.components[Kind.ENVIRONMENT]
-    key = json.dumps([env.info.name, env.params.model_dump(mode="json"), cfg.run.seed, cfg.run.viewpoint_distance_m],
-                     sort_keys=True, default=str)
+    key = json.dumps(
+        [env.info.name, env.params.model_dump(mode="json"), cfg.run.seed, cfg.run.viewpoint_distance_m],
+        sort_keys=True,
+        default=str,
+    )
     path = folder / f"{hashlib.sha256(key.encode()).hexdigest()[:16]}.json"
     if path.exists():
         return json.loads(path.read_text(encoding="utf-8"))
@@ -144,8 +173,14 @@ def oracle_of(cfg) -> dict[str, Any]:
         provider, robot = require_truth(env, "the oracle tour"), env.robot_spec()
         truth = provider.truth()
         names = {s.name for s in truth.shops} & set(env.venue_map().names)
-        return oracle_tour(truth, provider.true_pose(), names, speed_mps=robot.v_max,
-                           view_distance_m=cfg.run.viewpoint_distance_m, robot_radius_m=robot.radius_m).as_dict()
+        return oracle_tour(
+            truth,
+            provider.true_pose(),
+            names,
+            speed_mps=robot.v_max,
+            view_distance_m=cfg.run.viewpoint_distance_m,
+            robot_radius_m=robot.radius_m,
+        ).as_dict()
     finally:
         env.close()
 
@@ -154,8 +189,13 @@ def _read_json(path: Path):
     return json.loads(path.read_text(encoding="utf-8")) if path.exists() else None
 
 
-def run_sweep(plan: list[Trial], workers: int = 1, executor: str = "local", address: str | None = None,
-              progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
+def run_sweep(
+    plan: list[Trial],
+    workers: int = 1,
+    executor: str = "local",
+    address: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[dict[str, Any]]:
     """Run every trial; results in plan order whatever order they finished in."""
     if executor not in EXECUTORS:
         raise ConfigError(f"unknown executor {executor!r}; choose one of {', '.join(EXECUTORS)}")
@@ -224,22 +264,41 @@ def write_report(results: list[dict[str, Any]], out: Path, title: str = "Explora
     columns = list(dict.fromkeys((r["venue"], r["start"]) for r in results))
 
     def cell_trials(method, venue, start):
-        return [r for r in results if r["method"] == method and r["venue"] == venue and r["start"] == start and "metrics" in r]
+        return [
+            r
+            for r in results
+            if r["method"] == method and r["venue"] == venue and r["start"] == start and "metrics" in r
+        ]
 
-    head = "| method | " + " | ".join(f"{v} start {k}: coverage | {v} start {k}: time per sign (s)" for v, k in columns) + " |"
-    lines = [f"{title}: signage coverage and exploration time per sign (simulated)", "", head,
-             "|---|" + "---|---|" * len(columns)]
+    head = (
+        "| method | "
+        + " | ".join(f"{v} start {k}: coverage | {v} start {k}: time per sign (s)" for v, k in columns)
+        + " |"
+    )
+    lines = [
+        f"{title}: signage coverage and exploration time per sign (simulated)",
+        "",
+        head,
+        "|---|" + "---|---|" * len(columns),
+    ]
     for m in methods:
         cells = []
         for v, k in columns:
             ok = [r["metrics"] for r in cell_trials(m, v, k)]
             total = ok[0]["signs_total"] if ok else "?"
-            cells += [f"{_mean_std([x['signs_recognized'] for x in ok])} / {total}",
-                      _mean_std([x["time_per_sign_s"] for x in ok if x["time_per_sign_s"] is not None])]
+            cells += [
+                f"{_mean_std([x['signs_recognized'] for x in ok])} / {total}",
+                _mean_std([x["time_per_sign_s"] for x in ok if x["time_per_sign_s"] is not None]),
+            ]
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
-    lines += ["", "Time to the last sign of the trials that recognised every sign, as a ratio to the oracle tour "
-              "(known map, one viewpoint per sign, the robot's top speed); in brackets: such trials / trials", "",
-              "| method | " + " | ".join(f"{v} start {k}" for v, k in columns) + " |", "|---|" + "---|" * len(columns)]
+    lines += [
+        "",
+        "Time to the last sign of the trials that recognised every sign, as a ratio to the oracle tour "
+        "(known map, one viewpoint per sign, the robot's top speed); in brackets: such trials / trials",
+        "",
+        "| method | " + " | ".join(f"{v} start {k}" for v, k in columns) + " |",
+        "|---|" + "---|" * len(columns),
+    ]
     oracle_row = []
     for v, k in columns:
         oracles = [r["oracle"]["time_s"] for r in results if r["venue"] == v and r["start"] == k and r.get("oracle")]
@@ -250,14 +309,19 @@ def write_report(results: list[dict[str, Any]], out: Path, title: str = "Explora
         for v, k in columns:
             trials = cell_trials(m, v, k)
             complete = [r for r in trials if r["metrics"]["signs_recognized"] == r["metrics"]["signs_total"]]
-            ratios = [last_sign_time(r["metrics"]) / r["oracle"]["time_s"] for r in complete
-                      if r.get("oracle") and r["oracle"]["time_s"] > 0]
+            ratios = [
+                last_sign_time(r["metrics"]) / r["oracle"]["time_s"]
+                for r in complete
+                if r.get("oracle") and r["oracle"]["time_s"] > 0
+            ]
             cells.append(f"{_mean_std(ratios)} [{len(complete)}/{len(trials)}]")
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
     failed = [r for r in results if r["status"] == "error"]
     if failed:
         lines += ["", f"{len(failed)} trial(s) failed:"] + [
-            f"- {r['method']} {r['venue']} start {r['start']} seed {r['seed']}: {r['error']} (see {r['out']}/error.txt)" for r in failed]
+            f"- {r['method']} {r['venue']} start {r['start']} seed {r['seed']}: {r['error']} (see {r['out']}/error.txt)"
+            for r in failed
+        ]
     (out / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     _progress_figure(results, methods, columns, out / "progress.png")
     _trajectory_figure(results, methods, columns, out / "trajectories.png")
@@ -309,8 +373,18 @@ def _trajectory_figure(results, methods, columns, path: Path) -> None:
     images: dict[tuple, Any] = {}
     for venue, start in columns:
         for m in methods:
-            first = next((r for r in results if r["method"] == m and r["venue"] == venue and r["start"] == start
-                          and "metrics" in r and (Path(r["out"]) / "trajectory.png").exists()), None)
+            first = next(
+                (
+                    r
+                    for r in results
+                    if r["method"] == m
+                    and r["venue"] == venue
+                    and r["start"] == start
+                    and "metrics" in r
+                    and (Path(r["out"]) / "trajectory.png").exists()
+                ),
+                None,
+            )
             if first is not None:
                 images[(venue, start, m)] = (first["seed"], mpimg.imread(Path(first["out"]) / "trajectory.png"))
     panel_w = 6.5
@@ -318,8 +392,14 @@ def _trajectory_figure(results, methods, columns, path: Path) -> None:
     for venue, start in columns:
         shapes = [img.shape for (v, k, _), (_, img) in images.items() if (v, k) == (venue, start)]
         heights.append(panel_w * (shapes[0][0] / shapes[0][1] if shapes else 0.5) + 0.4)
-    fig, axes = plt.subplots(len(columns), len(methods), figsize=(panel_w * len(methods), sum(heights)), dpi=100,
-                             squeeze=False, gridspec_kw={"height_ratios": heights})
+    fig, axes = plt.subplots(
+        len(columns),
+        len(methods),
+        figsize=(panel_w * len(methods), sum(heights)),
+        dpi=100,
+        squeeze=False,
+        gridspec_kw={"height_ratios": heights},
+    )
     for i, (venue, start) in enumerate(columns):
         for j, m in enumerate(methods):
             ax = axes[i][j]

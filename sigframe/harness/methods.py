@@ -38,7 +38,9 @@ class Method:
         label, _, rest = text.partition(":")
         label = label.strip()
         if not label or "/" in label:
-            raise ConfigError(f"--method {text!r}: needs a label without '/' before ':' (e.g. 'baseline: planner.name=rrt-exploration')")
+            raise ConfigError(
+                f"--method {text!r}: needs a label without '/' before ':' (e.g. 'baseline: planner.name=rrt-exploration')"
+            )
         overrides = tuple(rest.split())
         bad = [o for o in overrides if "=" not in o]
         if bad:

@@ -36,9 +36,14 @@ class OracleTour:
         return self.length_m / self.speed_mps
 
     def as_dict(self) -> dict:
-        return {"order": list(self.order), "length_m": round(self.length_m, 2), "time_s": round(self.time_s, 2),
-                "speed_mps": self.speed_mps, "unreachable": list(self.unreachable),
-                "viewpoints": {k: [round(x, 2), round(y, 2)] for k, (x, y) in self.viewpoints.items()}}
+        return {
+            "order": list(self.order),
+            "length_m": round(self.length_m, 2),
+            "time_s": round(self.time_s, 2),
+            "speed_mps": self.speed_mps,
+            "unreachable": list(self.unreachable),
+            "viewpoints": {k: [round(x, 2), round(y, 2)] for k, (x, y) in self.viewpoints.items()},
+        }
 
 
 def free_space(truth: WorldTruth, resolution: float, robot_radius: float):
@@ -70,8 +75,15 @@ def free_space(truth: WorldTruth, resolution: float, robot_radius: float):
     return clearance > robot_radius, (float(x0), float(y0))
 
 
-def oracle_tour(truth: WorldTruth, start: Pose2D, names, speed_mps: float = 0.8, view_distance_m: float = 3.0,
-                robot_radius_m: float = 0.3, resolution: float = 0.1) -> OracleTour:
+def oracle_tour(
+    truth: WorldTruth,
+    start: Pose2D,
+    names,
+    speed_mps: float = 0.8,
+    view_distance_m: float = 3.0,
+    robot_radius_m: float = 0.3,
+    resolution: float = 0.1,
+) -> OracleTour:
     """Shortest tour from ``start`` through one viewpoint of each landmark in ``names`` (exact up to 15)."""
     from skimage.graph import MCP_Geometric
 
@@ -116,11 +128,16 @@ def oracle_tour(truth: WorldTruth, start: Pose2D, names, speed_mps: float = 0.8,
         graph.add_node(k, name=k)
     for i, a in enumerate(keys[:-1]):
         costs = reach if a == "__start__" else mcp.find_costs([nodes[a]])[0]
-        for b in keys[i + 1:]:
+        for b in keys[i + 1 :]:
             graph.add_edge(a, b, weight=float(costs[nodes[b]]) * resolution)
     route = plan_route(graph, start="__start__")
-    return OracleTour(tuple(k for k in route.order if k != "__start__"), route.length, speed_mps, viewpoints,
-                      tuple(sorted(unreachable)))
+    return OracleTour(
+        tuple(k for k in route.order if k != "__start__"),
+        route.length,
+        speed_mps,
+        viewpoints,
+        tuple(sorted(unreachable)),
+    )
 
 
 def explored_fraction(truth: WorldTruth, grid) -> float:

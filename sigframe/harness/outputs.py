@@ -34,11 +34,18 @@ class EpisodeOutputs:
         agent.signage.write_json(out / "signage_map.json")
         agent.signage.draw(agent.grid, out / "signage_map.png")
         verdicts = [self.scorer.is_right(r) if self.scorer is not None else None for r in agent.recognitions]
-        (out / "trajectory.json").write_text(json.dumps({
-            "trajectory": agent.trajectory,
-            "true_trajectory": self.scorer.true_trajectory if self.scorer is not None else None,
-            "recognitions": [{**r.__dict__, "correct": ok} for r, ok in zip(agent.recognitions, verdicts)],
-            "goals": agent.goals.goals_log, "subgoals": agent.subgoals}), encoding="utf-8")
+        (out / "trajectory.json").write_text(
+            json.dumps(
+                {
+                    "trajectory": agent.trajectory,
+                    "true_trajectory": self.scorer.true_trajectory if self.scorer is not None else None,
+                    "recognitions": [{**r.__dict__, "correct": ok} for r, ok in zip(agent.recognitions, verdicts)],
+                    "goals": agent.goals.goals_log,
+                    "subgoals": agent.subgoals,
+                }
+            ),
+            encoding="utf-8",
+        )
         draw_episode(episode, metrics, out / "trajectory.png", self.scorer)
 
 
@@ -49,8 +56,13 @@ class ProgressBar:
         from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
         self.total = max_sim_time_s
-        self.bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[info]}"),
-                            TimeElapsedColumn(), transient=False)
+        self.bar = Progress(
+            TextColumn("[bold]{task.description}"),
+            BarColumn(),
+            TextColumn("{task.fields[info]}"),
+            TimeElapsedColumn(),
+            transient=False,
+        )
         self.task = None
 
     @hookimpl
@@ -61,8 +73,11 @@ class ProgressBar:
     @hookimpl
     def sigframe_episode_step(self, episode, step) -> None:
         agent = episode.agent
-        self.bar.update(self.task, completed=min(step.t, self.total),
-                        info=f"t={step.t:.0f} s, landmarks {len(agent.found)}/{len(agent.id_of_name)}")
+        self.bar.update(
+            self.task,
+            completed=min(step.t, self.total),
+            info=f"t={step.t:.0f} s, landmarks {len(agent.found)}/{len(agent.id_of_name)}",
+        )
 
     @hookimpl
     def sigframe_episode_end(self, episode, metrics) -> None:

@@ -42,11 +42,14 @@ DEFAULT_METHODS: dict[str, dict[str, Any]] = {
     "OCR + edit distance": {"recognizer": {"name": "ocr-edit"}},
     "FontRR": {"generator": {"name": "font"}, "recognizer": {"name": "retrieval"}},
     "SynthRR": {"generator": {"name": "synth"}, "recognizer": {"name": "retrieval"}},
-    "SynthRR + chars": {"generator": {"name": "synth"},
-                        "recognizer": {"name": "retrieval", "params": {"evidence": "visual+chars"}}},
-    "SynthRR + chars + string": {"generator": {"name": "synth"},
-                                 "recognizer": {"name": "retrieval",
-                                                "params": {"evidence": "visual+chars", "string_weight": 0.3}}},
+    "SynthRR + chars": {
+        "generator": {"name": "synth"},
+        "recognizer": {"name": "retrieval", "params": {"evidence": "visual+chars"}},
+    },
+    "SynthRR + chars + string": {
+        "generator": {"name": "synth"},
+        "recognizer": {"name": "retrieval", "params": {"evidence": "visual+chars", "string_weight": 0.3}},
+    },
 }
 
 
@@ -86,7 +89,9 @@ def read_dataset(folder: Path) -> tuple[list[View], list[str]]:
         raise InputError(f"{labels}: no rows")
     names = None
     if (folder / "names.txt").exists():
-        names = [" ".join(n.split()) for n in (folder / "names.txt").read_text(encoding="utf-8").splitlines() if n.strip()]
+        names = [
+            " ".join(n.split()) for n in (folder / "names.txt").read_text(encoding="utf-8").splitlines() if n.strip()
+        ]
     elif (folder / "venue.json").exists():
         from ..venue.model import VenueMap
 
@@ -98,14 +103,19 @@ def read_dataset(folder: Path) -> tuple[list[View], list[str]]:
     return views, names
 
 
-def render_protocol_dataset(out: Path, shops: int = 18, views_per_shop: int = 5, seed: int = 0,
-                            environment: dict | None = None) -> Path:
+def render_protocol_dataset(
+    out: Path, shops: int = 18, views_per_shop: int = 5, seed: int = 0, environment: dict | None = None
+) -> Path:
     """The paper's protocol in the simulated mall, written as a dataset folder."""
     from PIL import Image
 
-    spec = environment or {"name": "sim-mall", "params": {
-        "world": {"source": "procedural", "shops": shops, "seed": seed, "pedestrians": 10},
-        "venue_map": {"source": "generated"}}}
+    spec = environment or {
+        "name": "sim-mall",
+        "params": {
+            "world": {"source": "procedural", "shops": shops, "seed": seed, "pedestrians": 10},
+            "venue_map": {"source": "generated"},
+        },
+    }
     cfg = resolve_config({"environment": spec}, source="bench recall")
     env = cfg.component(Kind.ENVIRONMENT).build()
     rng = np.random.default_rng(seed)
@@ -149,8 +159,11 @@ def _project_box(sign, obs, min_inside: float = 0.6):
     nx, ny = sign.normal
     tx, ty = -ny, nx
     x, y, z = sign.centre
-    corners = [(x + sx * tx * sign.width / 2, y + sx * ty * sign.width / 2, z + sz * sign.height / 2)
-               for sx in (-1, 1) for sz in (-1, 1)]
+    corners = [
+        (x + sx * tx * sign.width / 2, y + sx * ty * sign.width / 2, z + sz * sign.height / 2)
+        for sx in (-1, 1)
+        for sz in (-1, 1)
+    ]
     T = np.linalg.inv(obs.world_T_camera)
     K = obs.intrinsics.matrix()
     uv = []
@@ -226,7 +239,9 @@ def run_recall(views: list[View], names: list[str], methods: dict[str, PipelineC
             ok = [m.name == v.text and m.score >= recognizer.params.gamma_recall for m in ranked[:2]]
             hits1 += bool(ok[:1] and ok[0])
             hits2 += any(ok)
-            per_view.append({"file": v.file.name, "text": v.text, "top": [(m.name, round(m.score, 4)) for m in ranked[:2]]})
+            per_view.append(
+                {"file": v.file.name, "text": v.text, "top": [(m.name, round(m.score, 4)) for m in ranked[:2]]}
+            )
         n = len(views)
         frame_s = statistics.median(s + r for s, r in zip(spot_times[key], rank_times))
         results[label] = {
@@ -271,10 +286,16 @@ def write_report(results: dict[str, Any], dataset: dict[str, Any], out: Path) ->
     doc = {
         "recognizers": {k: {kk: vv for kk, vv in v.items() if kk != "per_view"} for k, v in results.items()},
         "dataset": dataset,
-        "machine": {"platform": platform.platform(), "processor": platform.processor(), "python": platform.python_version()},
+        "machine": {
+            "platform": platform.platform(),
+            "processor": platform.processor(),
+            "python": platform.python_version(),
+        },
     }
     (out / "results.json").write_text(json.dumps(doc, ensure_ascii=False, indent=2), encoding="utf-8")
-    (out / "per_view.json").write_text(json.dumps({k: v["per_view"] for k, v in results.items()}, ensure_ascii=False, indent=1), encoding="utf-8")
+    (out / "per_view.json").write_text(
+        json.dumps({k: v["per_view"] for k, v in results.items()}, ensure_ascii=False, indent=1), encoding="utf-8"
+    )
     lines = [
         f"Recall rates of signage recognition ({dataset['views']} views, {dataset['names']} candidate names; {dataset['source']})",
         "",
@@ -282,7 +303,9 @@ def write_report(results: dict[str, Any], dataset: dict[str, Any], out: Path) ->
         "|---|---|---|---|---|",
     ]
     for label, r in results.items():
-        lines.append(f"| {label} | {100 * r['recall@1']:.1f}% | {100 * r['recall@2']:.1f}% | {r['prior_build_s']:.1f} | {r['fps']} |")
+        lines.append(
+            f"| {label} | {100 * r['recall@1']:.1f}% | {100 * r['recall@2']:.1f}% | {r['prior_build_s']:.1f} | {r['fps']} |"
+        )
     (out / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     fig, ax = plt.subplots(figsize=(8, 3.5), dpi=110)
     labels = list(results)

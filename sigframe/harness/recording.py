@@ -34,8 +34,15 @@ class RerunRecorder:
     ``scorer``: an :class:`~sigframe.harness.scoring.EpisodeScorer` observing the
     same episode, whose verdicts label the recognition events."""
 
-    def __init__(self, path: Path, application_id: str = "sigframe", map_period_s: float = 5.0,
-                 depth_stride: int = 4, lidar_stride: int = 4, scorer=None) -> None:
+    def __init__(
+        self,
+        path: Path,
+        application_id: str = "sigframe",
+        map_period_s: float = 5.0,
+        depth_stride: int = 4,
+        lidar_stride: int = 4,
+        scorer=None,
+    ) -> None:
         try:
             import rerun as rr
         except ImportError:
@@ -55,13 +62,26 @@ class RerunRecorder:
     @hookimpl(trylast=True)  # after the scorer has judged this step's recognitions
     def sigframe_episode_step(self, episode, step) -> None:
         truth = episode.truth
-        trail_xy = (truth.true_pose().x, truth.true_pose().y) if truth is not None else (step.obs.pose.x, step.obs.pose.y)
+        trail_xy = (
+            (truth.true_pose().x, truth.true_pose().y) if truth is not None else (step.obs.pose.x, step.obs.pose.y)
+        )
         for r in step.recognitions:
             right = self.scorer.is_right(r) if self.scorer is not None else None
             self.event(step.t, f"recognised {r.name} ({r.score:.2f})" + (", WRONG" if right is False else ""))
         if step.stop is None:
-            self.step(step.t, step.obs, step.regions, episode.agent.grid, step.frontiers, step.candidate_viewpoints,
-                      step.path, step.goal, step.subgoal, episode.agent.signage, trail_xy)
+            self.step(
+                step.t,
+                step.obs,
+                step.regions,
+                episode.agent.grid,
+                step.frontiers,
+                step.candidate_viewpoints,
+                step.path,
+                step.goal,
+                step.subgoal,
+                episode.agent.signage,
+                trail_xy,
+            )
 
     @hookimpl
     def sigframe_episode_end(self, episode, metrics) -> None:
@@ -82,8 +102,12 @@ class RerunRecorder:
             rec.log("camera/rgb", rr.Image(obs.rgb).compress(jpeg_quality=80))
             if regions is not None:
                 quads = [np.vstack([r.quad, r.quad[:1]]).astype(np.float32) for r in regions]
-                rec.log("camera/rgb/text", rr.LineStrips2D(quads, labels=[f"{r.text} ({r.score:.2f})" for r in regions],
-                                                           colors=[255, 200, 0]) if quads else rr.Clear(recursive=False))
+                rec.log(
+                    "camera/rgb/text",
+                    rr.LineStrips2D(quads, labels=[f"{r.text} ({r.score:.2f})" for r in regions], colors=[255, 200, 0])
+                    if quads
+                    else rr.Clear(recursive=False),
+                )
         if obs.depth is not None:
             d = obs.depth[:: self.depth_stride, :: self.depth_stride]
             mm = np.where(np.isfinite(d), np.clip(d * 1000.0, 0, 65535), 0).astype(np.uint16)
@@ -98,7 +122,9 @@ class RerunRecorder:
             img[state == OCCUPIED] = 0
             ok, png = cv2.imencode(".png", img)
             if ok:
-                rec.log("map/occupancy", rr.EncodedImage(contents=png.tobytes(), media_type="image/png", draw_order=-10.0))
+                rec.log(
+                    "map/occupancy", rr.EncodedImage(contents=png.tobytes(), media_type="image/png", draw_order=-10.0)
+                )
         if obs.lidar_points is not None and len(obs.lidar_points):
             T = obs.world_T_lidar
             pts = obs.lidar_points[:: self.lidar_stride].astype(np.float64) @ T[:3, :3].T + T[:3, 3]
@@ -108,24 +134,58 @@ class RerunRecorder:
         # file grows linearly with the episode, not with its square
         self._trail.append(trail_xy)
         piece = (len(self._trail) - 1) // TRAIL_PIECE
-        points = self._trail[max(0, piece * TRAIL_PIECE - 1):]  # from the previous piece's last point: no gaps
+        points = self._trail[max(0, piece * TRAIL_PIECE - 1) :]  # from the previous piece's last point: no gaps
         rec.log(f"map/trajectory/{piece}", rr.LineStrips2D([self._px(grid, points)], colors=[200, 30, 30]))
-        rec.log("map/robot", rr.Points2D(self._px(grid, [(obs.pose.x, obs.pose.y)]), radii=4, colors=[30, 160, 30],
-                                         labels=["robot (odometry)"]))
-        rec.log("map/frontiers", rr.Points2D(self._px(grid, [f.xy for f in frontiers]) if frontiers else np.zeros((0, 2)),
-                                             radii=3, colors=[150, 80, 200]))
-        rec.log("map/viewpoints", rr.Points2D(
-            self._px(grid, [(v.pose.x, v.pose.y) for v in viewpoints]) if viewpoints else np.zeros((0, 2)),
-            radii=3, colors=[20, 180, 200], labels=[f"{v.score:.2f}" for v in viewpoints]))
-        rec.log("map/path", rr.LineStrips2D([self._px(grid, path)], colors=[40, 90, 220]) if path else rr.Clear(recursive=False))
-        rec.log("map/goal", rr.Points2D(self._px(grid, [goal.xy]), radii=5, colors=[255, 140, 0], labels=[goal.kind])
-                if goal is not None else rr.Clear(recursive=False))
-        rec.log("map/subgoal", rr.Points2D(self._px(grid, [subgoal]), radii=5, colors=[255, 0, 160], labels=["next landmark"])
-                if subgoal is not None else rr.Clear(recursive=False))
+        rec.log(
+            "map/robot",
+            rr.Points2D(
+                self._px(grid, [(obs.pose.x, obs.pose.y)]), radii=4, colors=[30, 160, 30], labels=["robot (odometry)"]
+            ),
+        )
+        rec.log(
+            "map/frontiers",
+            rr.Points2D(
+                self._px(grid, [f.xy for f in frontiers]) if frontiers else np.zeros((0, 2)),
+                radii=3,
+                colors=[150, 80, 200],
+            ),
+        )
+        rec.log(
+            "map/viewpoints",
+            rr.Points2D(
+                self._px(grid, [(v.pose.x, v.pose.y) for v in viewpoints]) if viewpoints else np.zeros((0, 2)),
+                radii=3,
+                colors=[20, 180, 200],
+                labels=[f"{v.score:.2f}" for v in viewpoints],
+            ),
+        )
+        rec.log(
+            "map/path",
+            rr.LineStrips2D([self._px(grid, path)], colors=[40, 90, 220]) if path else rr.Clear(recursive=False),
+        )
+        rec.log(
+            "map/goal",
+            rr.Points2D(self._px(grid, [goal.xy]), radii=5, colors=[255, 140, 0], labels=[goal.kind])
+            if goal is not None
+            else rr.Clear(recursive=False),
+        )
+        rec.log(
+            "map/subgoal",
+            rr.Points2D(self._px(grid, [subgoal]), radii=5, colors=[255, 0, 160], labels=["next landmark"])
+            if subgoal is not None
+            else rr.Clear(recursive=False),
+        )
         entries = list(signage.entries.values())
         if entries:
-            rec.log("map/signage", rr.Points2D(self._px(grid, [e.centroid[:2] for e in entries]), radii=4,
-                                               colors=[20, 140, 20], labels=[f"{e.name} {e.score:.2f}" for e in entries]))
+            rec.log(
+                "map/signage",
+                rr.Points2D(
+                    self._px(grid, [e.centroid[:2] for e in entries]),
+                    radii=4,
+                    colors=[20, 140, 20],
+                    labels=[f"{e.name} {e.score:.2f}" for e in entries],
+                ),
+            )
 
     def event(self, t: float, text: str) -> None:
         self.rec.set_time("sim_time", duration=float(t))

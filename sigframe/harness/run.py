@@ -33,11 +33,19 @@ def prepare_out_dir(out: Path) -> Path:
     return out
 
 
-def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True, rerun: Path | None = None,
-                observers: Iterable[object] = (), handle_signals: bool = False) -> dict[str, Any]:
+def run_episode(
+    cfg: PipelineConfig,
+    out: Path,
+    show_progress: bool = True,
+    rerun: Path | None = None,
+    observers: Iterable[object] = (),
+    handle_signals: bool = False,
+    record: Path | None = None,
+) -> dict[str, Any]:
     """Run one episode and write its outputs to ``out`` (see :class:`EpisodeOutputs`), also when interrupted.
 
-    ``rerun``: also record the episode to this .rrd file. ``handle_signals``:
+    ``rerun``: also record the episode to this .rrd file; ``record``: its sensor
+    streams to this ROS 2 .mcap file (and its truth beside it). ``handle_signals``:
     the first SIGINT or SIGTERM ends the episode cleanly after the current step
     (``stop_reason: interrupted``, every output written, ``metrics["signal"]``
     names it); a second one exits at once.
@@ -52,6 +60,10 @@ def run_episode(cfg: PipelineConfig, out: Path, show_progress: bool = True, reru
         from .recording import RerunRecorder
 
         watchers.append(RerunRecorder(rerun, scorer=scorer))
+    if record is not None:
+        from .bag_recording import McapRecorder
+
+        watchers.append(McapRecorder(record, scorer=scorer))
     with _stop_on_signals(handle_signals) as interrupt:
         episode = Episode(cfg, observers=watchers)
         try:
@@ -80,8 +92,10 @@ class _Interrupt:
             sys.stderr.write(f"\nsigframe: {sig.name} again, exiting without writing outputs\n")
             raise SystemExit(SIGNAL_EXIT_STATUS[sig])
         self.received.append(sig)
-        sys.stderr.write(f"\nsigframe: {sig.name}: ending the episode after this step and writing its outputs "
-                         "(again to exit at once)\n")
+        sys.stderr.write(
+            f"\nsigframe: {sig.name}: ending the episode after this step and writing its outputs "
+            "(again to exit at once)\n"
+        )
         if self.episode is not None:
             self.episode.request_stop(INTERRUPTED)
 

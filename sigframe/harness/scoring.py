@@ -24,8 +24,17 @@ from .oracle import explored_fraction
 log = logging.getLogger(__name__)
 
 RIGHT_SIGN_RADIUS_M = 10.0  # a recognition counts when a sign of that name is this close (depth noise of far views)
-TRUTH_METRICS = ("signs_total", "signs_recognized", "false_recognitions", "coverage", "time_per_sign_s",
-                 "recognized", "wrong", "first_recognition_s", "explored_fraction")
+TRUTH_METRICS = (
+    "signs_total",
+    "signs_recognized",
+    "false_recognitions",
+    "coverage",
+    "time_per_sign_s",
+    "recognized",
+    "wrong",
+    "first_recognition_s",
+    "explored_fraction",
+)
 
 
 def recognition_is_right(truth: WorldTruth, name: str, centroid) -> bool:
@@ -33,8 +42,10 @@ def recognition_is_right(truth: WorldTruth, name: str, centroid) -> bool:
 
     The tolerance covers depth noise of far views (D455: 1 m at 14 m); it
     still catches a right name read off another shop's sign."""
-    return any(sign.text == name and math.dist(sign.centre[:2], centroid[:2]) < RIGHT_SIGN_RADIUS_M
-               for sign in truth.landmark_signs)
+    return any(
+        sign.text == name and math.dist(sign.centre[:2], centroid[:2]) < RIGHT_SIGN_RADIUS_M
+        for sign in truth.landmark_signs
+    )
 
 
 class EpisodeScorer:
@@ -82,7 +93,9 @@ class EpisodeScorer:
             "false_recognitions": len(wrong),
             "coverage": len(correct) / total if total else 0.0,
             "time_per_sign_s": t / len(correct) if correct else None,
-            "path_length_m": round(float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))), 2) if len(xy) > 1 else 0.0,
+            "path_length_m": round(float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))), 2)
+            if len(xy) > 1
+            else 0.0,
             "explored_fraction": round(explored_fraction(world, episode.agent.grid), 3),
             "recognized": correct,
             "wrong": wrong,

@@ -45,23 +45,43 @@ def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, 
         x, y, _ = sign.centre
         nx, ny = sign.normal
         colour = "#d62728" if sign.is_landmark else "#ff9f1c"
-        ax.plot([x - 0.5 * sign.width * ny, x + 0.5 * sign.width * ny], [y + 0.5 * sign.width * nx, y - 0.5 * sign.width * nx],
-                color=colour, lw=3, zorder=4)
-        ax.annotate("", xy=(x + 1.5 * nx, y + 1.5 * ny), xytext=(x, y), zorder=4,
-                    arrowprops={"arrowstyle": "->", "color": colour, "lw": 0.8})
+        ax.plot(
+            [x - 0.5 * sign.width * ny, x + 0.5 * sign.width * ny],
+            [y + 0.5 * sign.width * nx, y - 0.5 * sign.width * nx],
+            color=colour,
+            lw=3,
+            zorder=4,
+        )
+        ax.annotate(
+            "",
+            xy=(x + 1.5 * nx, y + 1.5 * ny),
+            xytext=(x, y),
+            zorder=4,
+            arrowprops={"arrowstyle": "->", "color": colour, "lw": 0.8},
+        )
     if start is not None:
         ax.plot(start.x, start.y, "o", color="#2ca02c", ms=8, zorder=6)
-        ax.annotate("", xy=(start.x + 2 * math.cos(start.yaw), start.y + 2 * math.sin(start.yaw)),
-                    xytext=(start.x, start.y), arrowprops={"arrowstyle": "-|>", "color": "#2ca02c", "lw": 2}, zorder=6)
+        ax.annotate(
+            "",
+            xy=(start.x + 2 * math.cos(start.yaw), start.y + 2 * math.sin(start.yaw)),
+            xytext=(start.x, start.y),
+            arrowprops={"arrowstyle": "-|>", "color": "#2ca02c", "lw": 2},
+            zorder=6,
+        )
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     n_land = sum(s.is_landmark for s in truth.signs)
-    ax.set_title(f"{truth.name}: {len(truth.shops)} shops, {n_land} shop signs (red), "
-                 f"{len(truth.signs) - n_land} distractor texts (orange); simulated", fontsize=10)
+    ax.set_title(
+        f"{truth.name}: {len(truth.shops)} shops, {n_land} shop signs (red), "
+        f"{len(truth.signs) - n_land} distractor texts (orange); simulated",
+        fontsize=10,
+    )
     if truth.attribution:
-        ax.text(0.99, 0.01, truth.attribution, transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="#555")
+        ax.text(
+            0.99, 0.01, truth.attribution, transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="#555"
+        )
     if not own:
         return None
     fig.tight_layout()
@@ -123,7 +143,9 @@ def draw_episode(episode, metrics: dict, out: str | Path, scorer=None) -> Path:
     fig, ax = plt.subplots(figsize=(13, max(4.0, min(13.0, 13 * aspect))), dpi=110)
     if truth is not None:
         draw_world(truth, None, ax=ax)
-        traj = np.array([(x, y) for _, x, y, _ in scorer.true_trajectory]).reshape(-1, 2) if scorer else np.zeros((0, 2))
+        traj = (
+            np.array([(x, y) for _, x, y, _ in scorer.true_trajectory]).reshape(-1, 2) if scorer else np.zeros((0, 2))
+        )
         label = "trajectory (true)"
     else:
         state = grid.state()[rows, cols]
@@ -139,8 +161,16 @@ def draw_episode(episode, metrics: dict, out: str | Path, scorer=None) -> Path:
         right = scorer.is_right(r) if scorer is not None else None
         colour = "#000000" if right is False else "#2ca02c"
         ax.plot(r.centroid[0], r.centroid[1], "X" if right is False else "*", ms=14, zorder=9, color=colour)
-        ax.annotate(f"{r.name} ({r.t:.0f} s)", r.centroid[:2], xytext=(6, -10), textcoords="offset points",
-                    fontsize=8, color="#000000" if right is False else "#1a6e1a", zorder=9, **fontkw)
+        ax.annotate(
+            f"{r.name} ({r.t:.0f} s)",
+            r.centroid[:2],
+            xytext=(6, -10),
+            textcoords="offset points",
+            fontsize=8,
+            color="#000000" if right is False else "#1a6e1a",
+            zorder=9,
+            **fontkw,
+        )
     if agent.goals.frontiers:
         f = np.array([fr.xy for fr in agent.goals.frontiers])
         ax.plot(f[:, 0], f[:, 1], "^", color="#9467bd", ms=6, zorder=8, label="frontiers (last)")
@@ -158,11 +188,17 @@ def draw_episode(episode, metrics: dict, out: str | Path, scorer=None) -> Path:
     ax.legend(loc="upper right", fontsize=8)
     planner = episode.cfg.component("planner").info.name
     found = metrics.get("signs_recognized")
-    score = (f"{found}/{metrics['signs_total']} signs, {metrics['false_recognitions']} wrong" if found is not None
-             else f"{len(metrics['landmarks_recognized'])}/{metrics['landmarks_on_map']} landmarks recognised (no truth)")
+    score = (
+        f"{found}/{metrics['signs_total']} signs, {metrics['false_recognitions']} wrong"
+        if found is not None
+        else f"{len(metrics['landmarks_recognized'])}/{metrics['landmarks_on_map']} landmarks recognised (no truth)"
+    )
     where = truth.name if truth is not None else episode.cfg.component("environment").info.name
-    ax.set_title(f"{where} | {planner}: {score}, {metrics['sim_time_s']:.0f} s, stop: {metrics['stop_reason']}"
-                 + (" (simulated)" if truth is not None else ""), fontsize=10)
+    ax.set_title(
+        f"{where} | {planner}: {score}, {metrics['sim_time_s']:.0f} s, stop: {metrics['stop_reason']}"
+        + (" (simulated)" if truth is not None else ""),
+        fontsize=10,
+    )
     fig.tight_layout()
     out = Path(out)
     fig.savefig(out)

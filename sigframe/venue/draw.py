@@ -43,7 +43,10 @@ def draw_venue(venue: VenueMap, route: LandmarkRoute | None, out: str | Path, ti
             ax.plot([xa, xb], [ya, yb], ls="--" if joined else "-", color="#999999", lw=1.0, zorder=3)
         for a, b in zip(route.order, route.order[1:]):
             ax.annotate(
-                "", xy=pos[b], xytext=pos[a], zorder=4,
+                "",
+                xy=pos[b],
+                xytext=pos[a],
+                zorder=4,
                 arrowprops={"arrowstyle": "-|>", "color": "#d62728", "lw": 2.0, "shrinkA": 6, "shrinkB": 6},
             )
     order = {lid: k + 1 for k, lid in enumerate(route.order)} if route else {}
@@ -53,9 +56,16 @@ def draw_venue(venue: VenueMap, route: LandmarkRoute | None, out: str | Path, ti
         first = route is not None and lm.id == route.order[0]
         ax.plot(x, y, "o", ms=9 if first else 6, color="#2ca02c" if first else "#1f3b73", zorder=5)
         label = f"{order[lm.id]}. {lm.name}" if lm.id in order else lm.name
-        ax.annotate(label, (x, y), xytext=(5, 5), textcoords="offset points", fontsize=6 if many else 10,
-                    zorder=6, bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75},
-                    **fontkw)
+        ax.annotate(
+            label,
+            (x, y),
+            xytext=(5, 5),
+            textcoords="offset points",
+            fontsize=6 if many else 10,
+            zorder=6,
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75},
+            **fontkw,
+        )
     if venue.frame == "image":
         if venue.image_size:
             ax.set_xlim(0, venue.image_size[0])
@@ -72,11 +82,15 @@ def draw_venue(venue: VenueMap, route: LandmarkRoute | None, out: str | Path, ti
     heading = title or Path(venue.source).name
     if route is not None:
         joined = sum(1 for *_, j in route.graph.edges(data="joined") if j)
-        heading += (f"  |  {len(venue.landmarks)} landmarks, {route.graph.number_of_edges()} edges "
-                    f"({joined} joining), route length {route.length:.0f} {'px' if venue.frame == 'image' else 'm'}")
+        heading += (
+            f"  |  {len(venue.landmarks)} landmarks, {route.graph.number_of_edges()} edges "
+            f"({joined} joining), route length {route.length:.0f} {'px' if venue.frame == 'image' else 'm'}"
+        )
     ax.set_title(heading, fontsize=10, **fontkw)
     if venue.attribution:
-        ax.text(0.99, 0.01, venue.attribution, transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="#555555")
+        ax.text(
+            0.99, 0.01, venue.attribution, transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="#555555"
+        )
     fig.tight_layout()
     out = Path(out)
     fig.savefig(out)

@@ -104,9 +104,7 @@ def detect_pins(image_bgr: np.ndarray, text_height: float | None, opts: ImageMap
         c_abs = np.asarray(centres) + (x, y)
         owner = np.argmin(np.linalg.norm(pts[:, None, :] - c_abs[None, :, :], axis=2), axis=1)
         for hi, (cx, cy) in enumerate(centres):
-            heads.append(
-                (cx + x, cy + y, float(dt[int(cy), int(cx)]), hue, pts[owner == hi], len(centres) == 1)
-            )
+            heads.append((cx + x, cy + y, float(dt[int(cy), int(cx)]), hue, pts[owner == hi], len(centres) == 1))
     # Markers of one map point the same way. Take that direction from the
     # markers that stand alone, then put each tip at the owned pixel farthest
     # along it, which stays right for markers that overlap one another.
@@ -204,18 +202,14 @@ def parse_venue_image(path: str | Path, opts: ImageMapOptions = ImageMapOptions(
     text_height = float(np.median([t.height for t, _ in kept])) if kept else None
     pins = detect_pins(image, text_height, opts) if opts.pins else []
     # text printed inside a marker (e.g. a number on a pin) is not a label
-    inside = [
-        (t, s) for t, s in kept if any(math.dist(t.centre, p.head) < p.radius for p in pins)
-    ]
+    inside = [(t, s) for t, s in kept if any(math.dist(t.centre, p.head) < p.radius for p in pins)]
     for _, s in inside:
         dropped.append(f"{s!r}: inside a map pin")
     kept = [(t, s) for t, s in kept if all(t is not u for u, _ in inside)]
 
     landmarks: list[Landmark] = []
     if pins and kept:
-        cost = np.array(
-            [[_box_gap(t.box, p.head) - p.radius for p in pins] for t, _ in kept], dtype=float
-        )
+        cost = np.array([[_box_gap(t.box, p.head) - p.radius for p in pins] for t, _ in kept], dtype=float)
         cost = np.maximum(cost, 0.0) / np.array([[max(t.height, 1.0)] for t, _ in kept])
         gated = np.where(cost <= opts.max_label_distance, cost, 1e6)
         rows, cols = linear_sum_assignment(gated)

@@ -79,9 +79,7 @@ class VenueMap:
         if named:
             ids = ", ".join(lm.id for lm in named)
             raise VenueMapError(f"{self.source}: {len(named)} landmarks are named {key!r} ({ids}); use an id")
-        raise VenueMapError(
-            f"{self.source}: no landmark {key!r}; landmarks: {', '.join(self.names)}"
-        )
+        raise VenueMapError(f"{self.source}: no landmark {key!r}; landmarks: {', '.join(self.names)}")
 
     # ---------------------------------------------------------------- JSON
 

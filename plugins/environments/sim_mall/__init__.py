@@ -80,7 +80,12 @@ class RobotParams(Params):
     v_max: float = Field(0.8, gt=0, le=5, description="Table I v_linear (m/s)")
     omega_max: float = Field(1.0, gt=0, le=10, description="angular speed limit (rad/s)")
     start: tuple[float, float, float] | None = Field(None, description="x, y, yaw; none: the plan's start")
-    start_choice: int = Field(0, ge=0, le=1000, description="0: the open spot nearest the centre; k > 0: the k-th alternative start, far from it")
+    start_choice: int = Field(
+        0,
+        ge=0,
+        le=1000,
+        description="0: the open spot nearest the centre; k > 0: the k-th alternative start, far from it",
+    )
     odom_drift: float = Field(0.0, ge=0, le=1, description="odometry noise, metres per metre travelled")
 
 
@@ -161,14 +166,24 @@ class SimMall(Environment):
 
         p = self.params
         sensors = SensorSpec(
-            width=p.camera.width, height=p.camera.height, hfov_deg=p.camera.hfov_deg,
-            camera_height=p.camera.height_m, camera_pitch_deg=p.camera.pitch_deg, lidar_height=p.lidar.height_m,
-            lidar_channels=p.lidar.channels, lidar_azimuth_steps=p.lidar.azimuth_steps,
-            lidar_vfov_deg=p.lidar.vfov_deg, lidar_max_range=p.lidar.max_range_m,
+            width=p.camera.width,
+            height=p.camera.height,
+            hfov_deg=p.camera.hfov_deg,
+            camera_height=p.camera.height_m,
+            camera_pitch_deg=p.camera.pitch_deg,
+            lidar_height=p.lidar.height_m,
+            lidar_channels=p.lidar.channels,
+            lidar_azimuth_steps=p.lidar.azimuth_steps,
+            lidar_vfov_deg=p.lidar.vfov_deg,
+            lidar_max_range=p.lidar.max_range_m,
         )
         return MallWorld(
-            self.plan, seed=p.world.seed, sensors=sensors, n_pedestrians=p.world.pedestrians,
-            sign_images=self._sign_images(), distractor_rate=p.world.distractor_rate,
+            self.plan,
+            seed=p.world.seed,
+            sensors=sensors,
+            n_pedestrians=p.world.pedestrians,
+            sign_images=self._sign_images(),
+            distractor_rate=p.world.distractor_rate,
             robot_radius=p.robot.radius_m,
         )
 
@@ -228,14 +243,20 @@ class SimMall(Environment):
         k = self.params.robot.start_choice
         if k > 0:  # alternative starts: open spots spread over the mall, farthest from the centre first
             x0, y0, x1, y1 = walk.bounds
-            spots = [(x, y) for x in np.arange(x0, x1, 2.0) for y in np.arange(y0, y1, 2.0)
-                     if self.world.clearance(x, y) > 1.2]
+            spots = [
+                (x, y)
+                for x in np.arange(x0, x1, 2.0)
+                for y in np.arange(y0, y1, 2.0)
+                if self.world.clearance(x, y) > 1.2
+            ]
             spots.sort(key=lambda q: -math.dist(q, best))
             if not spots:
                 raise InputError(f"{self.plan.name}: no alternative start pose with 1.2 m of clearance")
             best = spots[min(len(spots) - 1, (k - 1) * max(1, len(spots) // 8))]
-        yaw = max(np.linspace(-math.pi, math.pi, 24, endpoint=False),
-                  key=lambda a: self.world.clearance(best[0] + 3 * math.cos(a), best[1] + 3 * math.sin(a)))
+        yaw = max(
+            np.linspace(-math.pi, math.pi, 24, endpoint=False),
+            key=lambda a: self.world.clearance(best[0] + 3 * math.cos(a), best[1] + 3 * math.sin(a)),
+        )
         return Pose2D(float(best[0]), float(best[1]), float(yaw))
 
     def reset(self, seed: int = 0) -> Observation:
@@ -319,8 +340,9 @@ class SimMall(Environment):
         offset = self._odom.matrix() @ np.linalg.inv(self._pose.matrix())
         cam = offset @ self.world.camera_pose()
         lidar = self._odom.matrix(z=p.lidar.height_m)
-        return Observation(self._t, self._odom, rgb, depth, self.world.intrinsics, cam, points, lidar,
-                           meta={"bumped": bumped})
+        return Observation(
+            self._t, self._odom, rgb, depth, self.world.intrinsics, cam, points, lidar, meta={"bumped": bumped}
+        )
 
     def _camera_effects(self, rgb: np.ndarray, depth: np.ndarray):
         c = self.params.camera
@@ -363,8 +385,13 @@ class SimMall(Environment):
         from .venue_gen import MapDistortion, generate_venue_map
 
         vm = self.params.venue_map
-        d = MapDistortion(rotation_deg=vm.rotation_deg, warp=vm.warp, jitter_px=vm.jitter_px,
-                          drop_rate=vm.drop_rate, extra_labels=vm.extra_labels)
+        d = MapDistortion(
+            rotation_deg=vm.rotation_deg,
+            warp=vm.warp,
+            jitter_px=vm.jitter_px,
+            drop_rate=vm.drop_rate,
+            extra_labels=vm.extra_labels,
+        )
         return generate_venue_map(self.truth(), np.random.default_rng(self.params.world.seed + 1), d, png)
 
     def robot_spec(self) -> RobotSpec:

@@ -237,12 +237,20 @@ def floorplan_from_anchors(
         direction = _corridor_direction(corridor_graph, anchors, i)
         normal = np.array([-direction[1], direction[0]])
         c = anchors[i]
-        shops.append((f"S{i:03d}", names[i], Polygon([
-            tuple(c - direction * depth / 2 - normal * width / 2),
-            tuple(c + direction * depth / 2 - normal * width / 2),
-            tuple(c + direction * depth / 2 + normal * width / 2),
-            tuple(c - direction * depth / 2 + normal * width / 2),
-        ])))
+        shops.append(
+            (
+                f"S{i:03d}",
+                names[i],
+                Polygon(
+                    [
+                        tuple(c - direction * depth / 2 - normal * width / 2),
+                        tuple(c + direction * depth / 2 - normal * width / 2),
+                        tuple(c + direction * depth / 2 + normal * width / 2),
+                        tuple(c - direction * depth / 2 + normal * width / 2),
+                    ]
+                ),
+            )
+        )
         facing.append(direction)
     corridors = [LineString([anchors[i], anchors[j]]).buffer(half, cap_style="flat") for i, j in corridor_graph.edges]
     rings = [poly.buffer(half, join_style="mitre") for *_, poly in shops]
@@ -335,7 +343,14 @@ def procedural_floorplan(
             for k in range(per_edge // 2):
                 start = a + direction * (half + 0.5 + k * shop_width)
                 front_a, front_b = start + side * half, start + direction * shop_width + side * half
-                unit = Polygon([tuple(front_a), tuple(front_b), tuple(front_b + side * shop_depth), tuple(front_a + side * shop_depth)])
+                unit = Polygon(
+                    [
+                        tuple(front_a),
+                        tuple(front_b),
+                        tuple(front_b + side * shop_depth),
+                        tuple(front_a + side * shop_depth),
+                    ]
+                )
                 if unit.intersection(taken).area < 0.05 * unit.area:
                     unit = _largest(unit.difference(taken))
                     units.append(unit)

@@ -4,18 +4,60 @@ from __future__ import annotations
 
 import numpy as np
 
-_LATIN_ONSETS = ["b", "br", "c", "ch", "d", "f", "g", "gr", "k", "l", "m", "n", "p", "pl", "r", "s", "st", "t", "tr", "v", "z"]
+_LATIN_ONSETS = [
+    "b",
+    "br",
+    "c",
+    "ch",
+    "d",
+    "f",
+    "g",
+    "gr",
+    "k",
+    "l",
+    "m",
+    "n",
+    "p",
+    "pl",
+    "r",
+    "s",
+    "st",
+    "t",
+    "tr",
+    "v",
+    "z",
+]
 _LATIN_VOWELS = ["a", "e", "i", "o", "u", "ai", "ea", "io", "ou"]
 _LATIN_CODAS = ["", "", "n", "r", "s", "x", "l", "m", "tt", "ck"]
 _LATIN_SUFFIX = ["", "", " Café", " & Co", " Bistro", " Kitchen", " Store", " Market", " House", " Bakery"]
 # Characters common in Hong Kong / Taiwan shop names (the paper's venues).
-_CJK = list("泰潮川濃樂膳大快活譚仔楠天華御結梨滿園三木屋仙葉十和田金龍鳳香港茶餐廳麵家味道館小廚房海鮮粥品甜點心坊記軒閣居堂")
+_CJK = list(
+    "泰潮川濃樂膳大快活譚仔楠天華御結梨滿園三木屋仙葉十和田金龍鳳香港茶餐廳麵家味道館小廚房海鮮粥品甜點心坊記軒閣居堂"
+)
 _EN_WORDS = ["Golden", "Dragon", "Lotus", "Jade", "Harbour", "Bamboo", "Lucky", "Silk", "Peak", "Pearl"]
 
 DISTRACTOR_TEXTS = [
-    "SALE 50% OFF", "NEW ARRIVALS", "OPEN 10:00-22:00", "EXIT", "出口", "營業時間 11:00-21:30",
-    "WELCOME", "TAKE AWAY", "本日推薦", "限時優惠", "いらっしゃいませ", "期間限定", "어서 오세요", "영업중",
-    "FREE WIFI", "CASHIER", "DIRECTORY", "LIFT", "洗手間 TOILETS", "PUSH", "No Smoking 禁止吸煙",
+    "SALE 50% OFF",
+    "NEW ARRIVALS",
+    "OPEN 10:00-22:00",
+    "EXIT",
+    "出口",
+    "營業時間 11:00-21:30",
+    "WELCOME",
+    "TAKE AWAY",
+    "本日推薦",
+    "限時優惠",
+    "いらっしゃいませ",
+    "期間限定",
+    "어서 오세요",
+    "영업중",
+    "FREE WIFI",
+    "CASHIER",
+    "DIRECTORY",
+    "LIFT",
+    "洗手間 TOILETS",
+    "PUSH",
+    "No Smoking 禁止吸煙",
 ]
 
 

@@ -191,7 +191,9 @@ def render_sign(text: str, style: SignStyle, rng: np.random.Generator, px_per_li
         img = Image.new("RGB", (w, h), style.bg)
         draw = ImageDraw.Draw(img)
         cx, cy = pad + logo // 2, h // 2
-        draw.ellipse((cx - logo // 2, cy - logo // 2, cx + logo // 2, cy + logo // 2), outline=style.fg, width=max(3, logo // 14))
+        draw.ellipse(
+            (cx - logo // 2, cy - logo // 2, cx + logo // 2, cy + logo // 2), outline=style.fg, width=max(3, logo // 14)
+        )
         initial = next((ch for ch in text if not ch.isspace()), "?")
         _draw_text(draw, img, (cx, cy), initial, _font(style.font, int(logo * 0.55)), style)
         _draw_text(draw, img, (2 * pad + logo + tw // 2, cy), text, font, style)
@@ -215,7 +217,9 @@ def _draw_text(draw: ImageDraw.ImageDraw, img: Image.Image, centre, text, font, 
         for k in range(1, 6):
             draw.text((x + k, y + k), text, font=font, fill=tuple(int(c * 0.3) for c in style.fg), anchor="mm")
     if style.material == "engraved":
-        draw.text((x - 2, y - 2), text, font=font, fill=tuple(min(255, int(c * 1.3) + 30) for c in style.bg), anchor="mm")
+        draw.text(
+            (x - 2, y - 2), text, font=font, fill=tuple(min(255, int(c * 1.3) + 30) for c in style.bg), anchor="mm"
+        )
     if style.material == "neon":  # a soft halo in the tube colour
         halo = Image.new("RGB", img.size, (0, 0, 0))
         ImageDraw.Draw(halo).text((x, y), text, font=font, fill=style.fg, anchor="mm", stroke_width=4)
@@ -258,7 +262,10 @@ def _finish(img: Image.Image, style: SignStyle, rng: np.random.Generator) -> np.
         arr += rng.normal(0, 9, arr.shape[:2])[..., None]
     border = max(2, arr.shape[0] // 40)
     arr[:border], arr[-border:], arr[:, :border], arr[:, -border:] = (
-        arr[:border] * 0.6, arr[-border:] * 0.6, arr[:, :border] * 0.6, arr[:, -border:] * 0.6,
+        arr[:border] * 0.6,
+        arr[-border:] * 0.6,
+        arr[:, :border] * 0.6,
+        arr[:, -border:] * 0.6,
     )
     return np.clip(arr, 0, 255).astype(np.uint8)
 

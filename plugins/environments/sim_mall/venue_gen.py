@@ -34,8 +34,15 @@ class MapDistortion:
 class MapWarp:
     """world (m) -> map (px): a smooth warp, then a similarity fitted to the picture."""
 
-    def __init__(self, fit_points: np.ndarray, rng: np.random.Generator, d: MapDistortion,
-                 labels: np.ndarray | None = None, label_gap_px: float = 110.0, max_width_px: int = 4000) -> None:
+    def __init__(
+        self,
+        fit_points: np.ndarray,
+        rng: np.random.Generator,
+        d: MapDistortion,
+        labels: np.ndarray | None = None,
+        label_gap_px: float = 110.0,
+        max_width_px: int = 4000,
+    ) -> None:
         fit_points = np.asarray(fit_points, dtype=float)
         lo, hi = fit_points.min(axis=0), fit_points.max(axis=0)
         extent = float(max(hi[0] - lo[0], hi[1] - lo[1], 1.0))
@@ -52,7 +59,11 @@ class MapWarp:
         if labels is not None and len(labels) > 1:  # dense venues get a bigger picture, as real maps zoom
             raw_labels = self(labels)
             nn = np.sort(np.linalg.norm(raw_labels[:, None] - raw_labels[None], axis=2), axis=1)[:, 1]
-            width = int(np.clip(label_gap_px / max(float(np.median(nn)), 1e-6) * span / (1 - 2 * margin), d.width_px, max_width_px))
+            width = int(
+                np.clip(
+                    label_gap_px / max(float(np.median(nn)), 1e-6) * span / (1 - 2 * margin), d.width_px, max_width_px
+                )
+            )
         self.scale = width * (1 - 2 * margin) / span
         height = int((rhi[1] - rlo[1]) * self.scale / (1 - 2 * margin)) + 1
         self.size = (width, max(height, int(0.4 * width)))
@@ -72,14 +83,19 @@ def _pin(draw: ImageDraw.ImageDraw, tip: tuple[float, float], r: float) -> tuple
     x, y = tip
     head = (x, y - 2.1 * r)
     draw.ellipse((head[0] - r - 2, head[1] - r - 2, head[0] + r + 2, head[1] + r + 2), fill=(255, 255, 255))
-    draw.polygon([(x, y), (head[0] - 0.86 * r, head[1] + 0.5 * r), (head[0] + 0.86 * r, head[1] + 0.5 * r)], fill=(0, 84, 159))
+    draw.polygon(
+        [(x, y), (head[0] - 0.86 * r, head[1] + 0.5 * r), (head[0] + 0.86 * r, head[1] + 0.5 * r)], fill=(0, 84, 159)
+    )
     draw.ellipse((head[0] - r, head[1] - r, head[0] + r, head[1] + r), fill=(0, 84, 159))
     draw.ellipse((head[0] - 0.35 * r, head[1] - 0.35 * r, head[0] + 0.35 * r, head[1] + 0.35 * r), fill=(255, 255, 255))
     return head
 
 
 def generate_venue_map(
-    truth: WorldTruth, rng: np.random.Generator, d: MapDistortion, out_png: Path | None = None,
+    truth: WorldTruth,
+    rng: np.random.Generator,
+    d: MapDistortion,
+    out_png: Path | None = None,
     extra_names: tuple[str, ...] = ("Pop-up Store", "Kiosk 12", "快閃店"),
 ) -> VenueMap:
     """The distorted venue map (frame "image", pixels) and, with ``out_png``, its picture."""
@@ -118,23 +134,37 @@ def generate_venue_map(
         width = warp.size[0]
         centred = float(np.clip(hx - tw / 2, 2, width - tw - 2))
         options = [  # right, left, above, below the pin (anchor: left-middle)
-            (hx + r + 8, hy), (hx - r - 8 - tw, hy), (centred, hy - r - th / 2 - 6), (centred, tip[1] + th / 2 + 4),
+            (hx + r + 8, hy),
+            (hx - r - 8 - tw, hy),
+            (centred, hy - r - th / 2 - 6),
+            (centred, tip[1] + th / 2 + 4),
         ]
+
         def box(o, tw=tw, th=th):
             return (o[0], o[1] - th / 2, o[0] + tw, o[1] + th / 2)
+
         def clash(b):
             inside = b[0] >= 0 and b[1] >= 0 and b[2] <= warp.size[0] and b[3] <= warp.size[1]
-            overlap = sum(max(0, min(b[2], t[2]) - max(b[0], t[0])) * max(0, min(b[3], t[3]) - max(b[1], t[1])) for t in taken)
+            overlap = sum(
+                max(0, min(b[2], t[2]) - max(b[0], t[0])) * max(0, min(b[3], t[3]) - max(b[1], t[1])) for t in taken
+            )
             return overlap + (0 if inside else 1e9)
+
         tx, ty = min(options, key=lambda o: clash(box(o)))
-        draw.text((tx, ty), name, font=font, fill=(20, 20, 20), anchor="lm", stroke_width=3, stroke_fill=(255, 255, 255))
+        draw.text(
+            (tx, ty), name, font=font, fill=(20, 20, 20), anchor="lm", stroke_width=3, stroke_fill=(255, 255, 255)
+        )
         bbox = draw.textbbox((tx, ty), name, font=font, anchor="lm")
         taken.append(box((tx, ty)))
         landmarks.append(Landmark(lid, name, (round(tip[0], 2), round(tip[1], 2)), tuple(float(v) for v in bbox)))
     if out_png is not None:
         img.save(out_png)
     return VenueMap(
-        landmarks=tuple(landmarks), frame="image", source=f"generated:{truth.name}",
-        image=str(out_png) if out_png else None, image_size=warp.size,
-        attribution=truth.attribution, meta={"generator": "sim-mall", "distortion": d.__dict__},
+        landmarks=tuple(landmarks),
+        frame="image",
+        source=f"generated:{truth.name}",
+        image=str(out_png) if out_png else None,
+        image_size=warp.size,
+        attribution=truth.attribution,
+        meta={"generator": "sim-mall", "distortion": d.__dict__},
     )

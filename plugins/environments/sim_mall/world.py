@@ -127,17 +127,40 @@ class MallWorld:
         step = max(15.0, max(x1 - x0, y1 - y0) / 6)
         for lx in np.arange(x0 + step / 2, x1, step):
             for ly in np.arange(y0 + step / 2, y1, step):
-                world.add_light(pos=[float(lx), float(ly), WALL_HEIGHT - 0.3], dir=[0, 0, -1], diffuse=[0.25, 0.25, 0.24],
-                                castshadow=False, type=mujoco.mjtLightType.mjLIGHT_POINT, attenuation=[1, 0.0, 0.0])
-        floor_tex = spec.add_texture(name="floor", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, rgb1=[0.72, 0.70, 0.66],
-                                     rgb2=[0.64, 0.62, 0.58], width=64, height=64)
+                world.add_light(
+                    pos=[float(lx), float(ly), WALL_HEIGHT - 0.3],
+                    dir=[0, 0, -1],
+                    diffuse=[0.25, 0.25, 0.24],
+                    castshadow=False,
+                    type=mujoco.mjtLightType.mjLIGHT_POINT,
+                    attenuation=[1, 0.0, 0.0],
+                )
+        floor_tex = spec.add_texture(
+            name="floor",
+            type=mujoco.mjtTexture.mjTEXTURE_2D,
+            builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+            rgb1=[0.72, 0.70, 0.66],
+            rgb2=[0.64, 0.62, 0.58],
+            width=64,
+            height=64,
+        )
         spec.add_material(name="floor", texrepeat=[1, 1], texuniform=True).textures[
-            mujoco.mjtTextureRole.mjTEXROLE_RGB] = floor_tex.name
-        world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, pos=[cx, cy, 0],
-                       size=[(x1 - x0) / 2 + 20, (y1 - y0) / 2 + 20, 0.1], material="floor")
-        world.add_geom(name="ceiling", type=mujoco.mjtGeom.mjGEOM_BOX, rgba=[0.93, 0.93, 0.95, 1],
-                       pos=[cx, cy, WALL_HEIGHT + 0.05], size=[(x1 - x0) / 2 + 2, (y1 - y0) / 2 + 2, 0.05])
+            mujoco.mjtTextureRole.mjTEXROLE_RGB
+        ] = floor_tex.name
+        world.add_geom(
+            name="floor",
+            type=mujoco.mjtGeom.mjGEOM_PLANE,
+            pos=[cx, cy, 0],
+            size=[(x1 - x0) / 2 + 20, (y1 - y0) / 2 + 20, 0.1],
+            material="floor",
+        )
+        world.add_geom(
+            name="ceiling",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            rgba=[0.93, 0.93, 0.95, 1],
+            pos=[cx, cy, WALL_HEIGHT + 0.05],
+            size=[(x1 - x0) / 2 + 2, (y1 - y0) / 2 + 2, 0.05],
+        )
         self._add_walls(spec, plan, rng)
         self.signs: list[SignTruth] = []
         self._sign_geoms: dict[str, list[str]] = {}
@@ -145,18 +168,37 @@ class MallWorld:
         for shop in plan.shops:
             sign_ids = self._add_shopfront(spec, shop, rng, (sign_images or {}).get(shop.name), distractor_rate)
             (ax, ay), (bx, by) = shop.front.coords[0], shop.front.coords[-1]
-            shops.append(ShopTruth(shop.id, shop.name, tuple(map(tuple, shop.polygon.exterior.coords)),
-                                   ((ax, ay), (bx, by)), tuple(sign_ids)))
+            shops.append(
+                ShopTruth(
+                    shop.id,
+                    shop.name,
+                    tuple(map(tuple, shop.polygon.exterior.coords)),
+                    ((ax, ay), (bx, by)),
+                    tuple(sign_ids),
+                )
+            )
         self._add_corridor_signs(spec, plan, rng)
         self.pedestrians = self._add_pedestrians(spec, plan, rng, n_pedestrians)
         robot = world.add_body(name="robot", mocap=True, pos=[0, 0, 0])
-        robot.add_geom(name="robot_base", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[robot_radius, 0.25, 0],
-                       pos=[0, 0, 0.25], rgba=[0.2, 0.2, 0.2, 1], group=ROBOT_GROUP)
-        fovy = math.degrees(2 * math.atan(math.tan(math.radians(sensors.hfov_deg) / 2) * sensors.height / sensors.width))
+        robot.add_geom(
+            name="robot_base",
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[robot_radius, 0.25, 0],
+            pos=[0, 0, 0.25],
+            rgba=[0.2, 0.2, 0.2, 1],
+            group=ROBOT_GROUP,
+        )
+        fovy = math.degrees(
+            2 * math.atan(math.tan(math.radians(sensors.hfov_deg) / 2) * sensors.height / sensors.width)
+        )
         # MuJoCo cameras look along -z with y up; the robot's x is forward, pitched up
         pitch = math.radians(sensors.camera_pitch_deg)
-        robot.add_camera(name="rgbd", pos=[0.2, 0, sensors.camera_height], fovy=fovy,
-                         xyaxes=[0, -1, 0, -math.sin(pitch), 0, math.cos(pitch)])
+        robot.add_camera(
+            name="rgbd",
+            pos=[0.2, 0, sensors.camera_height],
+            fovy=fovy,
+            xyaxes=[0, -1, 0, -math.sin(pitch), 0, math.cos(pitch)],
+        )
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         self.robot_body = self.model.body("robot").id
@@ -191,19 +233,39 @@ class MallWorld:
             length = math.hypot(bx - ax, by - ay)
             yaw = math.atan2(by - ay, bx - ax)
             spec.worldbody.add_geom(
-                name=f"wall{k}", type=mujoco.mjtGeom.mjGEOM_BOX, material="wall",
+                name=f"wall{k}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                material="wall",
                 size=[length / 2 + WALL_THICKNESS / 2, WALL_THICKNESS / 2, WALL_HEIGHT / 2],
-                pos=[(ax + bx) / 2, (ay + by) / 2, WALL_HEIGHT / 2], quat=_yaw_quat(yaw),
+                pos=[(ax + bx) / 2, (ay + by) / 2, WALL_HEIGHT / 2],
+                quat=_yaw_quat(yaw),
             )
 
-    def _add_panel(self, spec, name: str, image: np.ndarray, centre, normal, width: float, height: float,
-                   glow: float = 0.0, roll: float = 0.0, double_sided: bool = False) -> list[str]:
+    def _add_panel(
+        self,
+        spec,
+        name: str,
+        image: np.ndarray,
+        centre,
+        normal,
+        width: float,
+        height: float,
+        glow: float = 0.0,
+        roll: float = 0.0,
+        double_sided: bool = False,
+    ) -> list[str]:
         mujoco = _mujoco()
         h, w = image.shape[:2]
         tex = spec.add_texture(name=f"tex_{name}", type=mujoco.mjtTexture.mjTEXTURE_2D, width=w, height=h, nchannel=3)
         tex.data = np.ascontiguousarray(image[..., :3]).tobytes()
-        mat = spec.add_material(name=f"mat_{name}", texuniform=False, texrepeat=[1, 1], emission=glow,
-                                specular=0.5 if glow == 0 else 0.2, shininess=0.6)
+        mat = spec.add_material(
+            name=f"mat_{name}",
+            texuniform=False,
+            texrepeat=[1, 1],
+            emission=glow,
+            specular=0.5 if glow == 0 else 0.2,
+            shininess=0.6,
+        )
         mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = tex.name
         names = []
         sides = [normal, (-normal[0], -normal[1])] if double_sided else [normal]
@@ -211,7 +273,9 @@ class MallWorld:
             gname = f"{name}_{k}"
             offset = 0.025 * k  # back to back, never overlapping (z-fighting)
             spec.worldbody.add_geom(
-                name=gname, type=mujoco.mjtGeom.mjGEOM_BOX, material=mat.name,
+                name=gname,
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                material=mat.name,
                 size=[width / 2, 0.01, height / 2],
                 pos=[centre[0] - n[0] * offset, centre[1] - n[1] * offset, centre[2]],
                 quat=_panel_quat(n, roll),
@@ -231,8 +295,11 @@ class MallWorld:
         for part, (z0, z1, rgba) in enumerate([(0.0, 2.3, [0.18, 0.22, 0.28, 1.0]), (2.3, 4.2, colour)]):
             c = mid + normal * (WALL_THICKNESS / 2 + 0.03)
             spec.worldbody.add_geom(
-                name=f"front_{shop.id}_{part}", type=mujoco.mjtGeom.mjGEOM_BOX, rgba=rgba,
-                size=[length / 2, 0.02, (z1 - z0) / 2], pos=[c[0], c[1], (z0 + z1) / 2],
+                name=f"front_{shop.id}_{part}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                rgba=rgba,
+                size=[length / 2, 0.02, (z1 - z0) / 2],
+                pos=[c[0], c[1], (z0 + z1) / 2],
                 quat=_panel_quat(tuple(normal)),
             )
         ids = []
@@ -256,9 +323,22 @@ class MallWorld:
         centre = mid + normal * SIGN_OFFSET
         roll = float(rng.normal(0, math.radians(3))) if rng.random() < 0.25 else 0.0  # askew mounts
         sid = f"sign_{shop.id}"
-        self._sign_geoms[sid] = self._add_panel(spec, sid, image, (centre[0], centre[1], z), tuple(normal), width, height, glow, roll)
-        self.signs.append(SignTruth(sid, shop.name, shop.id, True, (float(centre[0]), float(centre[1]), z),
-                                    (float(normal[0]), float(normal[1])), width, height, style_desc))
+        self._sign_geoms[sid] = self._add_panel(
+            spec, sid, image, (centre[0], centre[1], z), tuple(normal), width, height, glow, roll
+        )
+        self.signs.append(
+            SignTruth(
+                sid,
+                shop.name,
+                shop.id,
+                True,
+                (float(centre[0]), float(centre[1]), z),
+                (float(normal[0]), float(normal[1])),
+                width,
+                height,
+                style_desc,
+            )
+        )
         ids.append(sid)
         if sign_image is None and rng.random() < 0.3 and length > 3.0:
             # a blade sign: perpendicular to the front, read from along the corridor
@@ -269,9 +349,22 @@ class MallWorld:
             bh = bw * blade.shape[0] / blade.shape[1]
             end = np.array([bx, by]) - direction * 0.4 + normal * (bw / 2 + 0.15)
             bid = f"blade_{shop.id}"
-            self._sign_geoms[bid] = self._add_panel(spec, bid, blade, (end[0], end[1], 3.0), tuple(direction), bw, bh, style.glow, double_sided=True)
-            self.signs.append(SignTruth(bid, shop.name, shop.id, True, (float(end[0]), float(end[1]), 3.0),
-                                        (float(direction[0]), float(direction[1])), bw, bh, style.describe() + "/blade"))
+            self._sign_geoms[bid] = self._add_panel(
+                spec, bid, blade, (end[0], end[1], 3.0), tuple(direction), bw, bh, style.glow, double_sided=True
+            )
+            self.signs.append(
+                SignTruth(
+                    bid,
+                    shop.name,
+                    shop.id,
+                    True,
+                    (float(end[0]), float(end[1]), 3.0),
+                    (float(direction[0]), float(direction[1])),
+                    bw,
+                    bh,
+                    style.describe() + "/blade",
+                )
+            )
             ids.append(bid)
         if rng.random() < distractor_rate and length > 2.5:
             text = str(rng.choice(DISTRACTOR_TEXTS))
@@ -283,9 +376,22 @@ class MallWorld:
             pos = np.array([ax, ay]) + direction * (dw / 2 + 0.3) + normal * SIGN_OFFSET
             did = f"promo_{shop.id}"
             zd = float(rng.uniform(1.3, 2.0))
-            self._sign_geoms[did] = self._add_panel(spec, did, img, (pos[0], pos[1], zd), tuple(normal), dw, dh, style.glow)
-            self.signs.append(SignTruth(did, text, shop.id, False, (float(pos[0]), float(pos[1]), zd),
-                                        (float(normal[0]), float(normal[1])), dw, dh, style.describe()))
+            self._sign_geoms[did] = self._add_panel(
+                spec, did, img, (pos[0], pos[1], zd), tuple(normal), dw, dh, style.glow
+            )
+            self.signs.append(
+                SignTruth(
+                    did,
+                    text,
+                    shop.id,
+                    False,
+                    (float(pos[0]), float(pos[1]), zd),
+                    (float(normal[0]), float(normal[1])),
+                    dw,
+                    dh,
+                    style.describe(),
+                )
+            )
         return ids
 
     def _add_corridor_signs(self, spec, plan: FloorPlan, rng) -> None:
@@ -312,8 +418,12 @@ class MallWorld:
             yaw = rng.uniform(0, math.pi)
             n = (math.cos(yaw), math.sin(yaw))
             sid = f"hang{placed}"
-            self._sign_geoms[sid] = self._add_panel(spec, sid, img, (p[0], p[1], 3.2), n, w, h, style.glow, double_sided=True)
-            self.signs.append(SignTruth(sid, text, None, False, (p[0], p[1], 3.2), n, w, h, style.describe() + "/hanging"))
+            self._sign_geoms[sid] = self._add_panel(
+                spec, sid, img, (p[0], p[1], 3.2), n, w, h, style.glow, double_sided=True
+            )
+            self.signs.append(
+                SignTruth(sid, text, None, False, (p[0], p[1], 3.2), n, w, h, style.describe() + "/hanging")
+            )
             placed += 1
 
     def _add_pedestrians(self, spec, plan: FloorPlan, rng, count: int) -> list[Pedestrian]:
@@ -340,10 +450,20 @@ class MallWorld:
         for k, ped in enumerate(peds):
             body = spec.worldbody.add_body(name=f"ped{k}", mocap=True, pos=[ped.start[0], ped.start[1], 0])
             shirt = [float(c) for c in rng.uniform(0.1, 0.9, 3)] + [1.0]
-            body.add_geom(name=f"ped{k}_body", type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.22, 0.45, 0],
-                          pos=[0, 0, 0.9], rgba=shirt)
-            body.add_geom(name=f"ped{k}_head", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.11, 0, 0],
-                          pos=[0, 0, 1.62], rgba=[0.85, 0.7, 0.55, 1])
+            body.add_geom(
+                name=f"ped{k}_body",
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                size=[0.22, 0.45, 0],
+                pos=[0, 0, 0.9],
+                rgba=shirt,
+            )
+            body.add_geom(
+                name=f"ped{k}_head",
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[0.11, 0, 0],
+                pos=[0, 0, 1.62],
+                rgba=[0.85, 0.7, 0.55, 1],
+            )
         return peds
 
     # ------------------------------------------------------------ state
@@ -407,8 +527,20 @@ class MallWorld:
         geomid = np.zeros(n, np.int32)
         dist = np.zeros(n, np.float64)
         origin = np.array([pose.x, pose.y, self.sensors.lidar_height])
-        mujoco.mj_multiRay(self.model, self.data, origin, dirs_world.ravel(), None, 1, self.robot_body,
-                           geomid, dist, None, n, self.sensors.lidar_max_range)
+        mujoco.mj_multiRay(
+            self.model,
+            self.data,
+            origin,
+            dirs_world.ravel(),
+            None,
+            1,
+            self.robot_body,
+            geomid,
+            dist,
+            None,
+            n,
+            self.sensors.lidar_max_range,
+        )
         hit = dist >= 0
         return (self._lidar_dirs[hit] * dist[hit, None]).astype(np.float32)
 
@@ -419,7 +551,11 @@ class MallWorld:
 
 
 def _lidar_directions(s: SensorSpec) -> np.ndarray:
-    elev = np.radians(np.linspace(-s.lidar_vfov_deg / 2, s.lidar_vfov_deg / 2, s.lidar_channels)) if s.lidar_channels > 1 else np.zeros(1)
+    elev = (
+        np.radians(np.linspace(-s.lidar_vfov_deg / 2, s.lidar_vfov_deg / 2, s.lidar_channels))
+        if s.lidar_channels > 1
+        else np.zeros(1)
+    )
     az = np.linspace(-math.pi, math.pi, s.lidar_azimuth_steps, endpoint=False)
     E, A = np.meshgrid(elev, az, indexing="ij")
     return np.stack([np.cos(E) * np.cos(A), np.cos(E) * np.sin(A), np.sin(E)], axis=-1).reshape(-1, 3)
@@ -501,8 +637,11 @@ class _Renderer:
             mujoco.mjr_readPixels(seg_rgb, None, self.viewport, self.context)
             self.scene.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 0
             self.scene.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 0
-            ids = (seg_rgb[..., 0].astype(np.int32) + (seg_rgb[..., 1].astype(np.int32) << 8)
-                   + (seg_rgb[..., 2].astype(np.int32) << 16)) - 1
+            ids = (
+                seg_rgb[..., 0].astype(np.int32)
+                + (seg_rgb[..., 1].astype(np.int32) << 8)
+                + (seg_rgb[..., 2].astype(np.int32) << 16)
+            ) - 1
             ids = np.flipud(ids)
             # segid -> geom id (only geoms are drawn in the scene's geom list here)
             seg = np.full(ids.shape, -1, np.int32)
