@@ -355,14 +355,17 @@ def sim_render_cmd(config: Path, out: Path, frames: int, overrides: tuple[str, .
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE")
 def sim_show_cmd(config: Path, out: Path | None, venue_png: Path | None, overrides: tuple[str, ...]) -> None:
     """Top-down picture of CONFIG's world: shops, names, signs, start pose."""
-    from .harness.viz import draw_world
+    from .harness.viz import draw_world, world_summary
 
     cfg, env = _environment(config, overrides)
     out = out or (cfg.run.out_dir or Path(".")) / "world.png"
     out.parent.mkdir(parents=True, exist_ok=True)
     try:
         start = env.reset(cfg.run.seed).pose
-        draw_world(require_truth(env, "sim show").truth(), out, start=start)
+        truth = require_truth(env, "sim show").truth()
+        draw_world(truth, out, start=start, landmarks=set(env.venue_map().names))
+        summary = world_summary(truth, env.venue_map())
+        out.with_suffix(".json").write_text(json.dumps(summary, ensure_ascii=False, indent=2), encoding="utf-8")
         if venue_png is not None:
             writer = getattr(env, "write_venue_map", None)
             if writer is None:
@@ -374,7 +377,8 @@ def sim_show_cmd(config: Path, out: Path | None, venue_png: Path | None, overrid
     finally:
         env.close()
     extra = f" and {venue_png} (+ .json)" if venue_png else ""
-    click.echo(f"wrote {out}{extra}")
+    click.echo(json.dumps({k: summary[k] for k in ("shops", "landmarks", "signs", "walkable_m2")}))
+    click.echo(f"wrote {out}, {out.with_suffix('.json')}{extra}")
 
 
 # ---------------------------------------------------------------- bench

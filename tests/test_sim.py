@@ -10,6 +10,9 @@ import pytest
 from rapidfuzz import fuzz
 
 from sigframe import default_registry
+from conftest import REPO, VENUES
+from pydantic import ValidationError
+
 from sigframe.errors import InputError
 from sigframe.types import PathCommand, Pose2D, VelocityCommand
 
@@ -304,3 +307,69 @@ def test_grand_place_level1_world(venues):
         assert len(env.truth().shops) >= 90  # 97 shop rooms on level 1
     finally:
         env.close()
+
+
+# ---------------------------------------------------------------- open world: venue maps showing some shops
+
+
+def make_env(world, venue_map=None):
+    params = {"world": {"pedestrians": 0, **world}}
+    if venue_map is not None:
+        params["venue_map"] = venue_map
+    return SimMall(SimMall.Params(**params))
+
+
+def test_landmark_count_shows_a_seeded_spread_subset_of_the_shops():
+    from sigframe_plugins.environments.sim_mall.venue_gen import spread_selection
+    from shapely.geometry import Polygon
+
+    osm = {"source": "osm", "osm_path": str(VENUES / "caserne.geojson"), "osm_level": "0", "pedestrians": 0}
+    env = make_env(world=osm, venue_map={"source": "generated", "landmark_count": 11})
+    again = make_env(world=osm, venue_map={"source": "generated", "landmark_count": 11})
+    other = make_env(world={**osm, "seed": 5}, venue_map={"source": "generated", "landmark_count": 11})
+    try:
+        names = sorted(env.venue_map().names)
+        assert len(names) == 11 and names == sorted(again.venue_map().names)
+        assert names != sorted(other.venue_map().names)  # the seed chooses
+        shops = env.truth().shops
+        assert len(shops) == 33 and set(names) < {s.name for s in shops}  # the others stay in the world
+        centres = {s.name: np.array(Polygon(s.polygon).representative_point().coords[0]) for s in shops}
+
+        def min_gap(chosen):
+            pts = np.array([centres[n] for n in chosen])
+            d = np.linalg.norm(pts[:, None] - pts[None], axis=2) + np.eye(len(pts)) * 1e9
+            return d.min()
+
+        rng = np.random.default_rng(0)
+        random_gaps = [min_gap(rng.choice(sorted(centres), 11, replace=False)) for _ in range(200)]
+        assert min_gap(names) > np.percentile(random_gaps, 90)  # spread, not clustered
+    finally:
+        for e in (env, again, other):
+            e.close()
+    assert spread_selection(np.zeros((3, 2)), 3, np.random.default_rng(1)) == [0, 1, 2]
+
+
+def test_landmark_count_on_the_papers_venue_map_and_its_bounds():
+    env = make_env(world={"source": "scene2", "pedestrians": 0}, venue_map={"source": "paper", "landmark_count": 4})
+    try:
+        assert len(env.venue_map().landmarks) == 4 and len(env.truth().shops) == 9
+    finally:
+        env.close()
+    too_many = make_env(world={"source": "scene2", "pedestrians": 0}, venue_map={"source": "paper", "landmark_count": 40})
+    try:
+        with pytest.raises(InputError, match="landmark_count: 40 is more than the 9 shops of scene2"):
+            too_many.venue_map()
+    finally:
+        too_many.close()
+    for bad in (0, -3):
+        with pytest.raises(ValidationError, match="landmark_count"):
+            make_env({"source": "procedural"}, {"source": "generated", "landmark_count": bad})
+
+
+def test_sim_show_writes_world_json(tmp_path, cli):
+    res = cli("sim", "show", REPO / "examples" / "sim-caserne.yaml", "--out", tmp_path / "world.png",
+              "--set", "environment.params.venue_map.landmark_count=11")
+    assert res.exit_code == 0, res.output
+    doc = json.loads((tmp_path / "world.json").read_text(encoding="utf-8"))
+    assert doc["shops"] == 33 and doc["landmarks"] == 11 and doc["signs"] >= 33 and doc["walkable_m2"] > 1000
+    assert (tmp_path / "world.png").stat().st_size > 50_000

@@ -17,8 +17,30 @@ from ..truth import WorldTruth
 from ..types import Observation, Pose2D
 
 
-def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, ax=None) -> Path | None:
-    """Top-down ground truth: walkable space, walls, shops with names, signs and their facing."""
+def world_summary(truth: WorldTruth, venue=None) -> dict:
+    """Counts of a world (``sim show``'s world.json): shops, venue-map landmarks, signs, walkable area."""
+    from shapely.geometry import Polygon
+
+    walkable = sum(Polygon(r).area for r in truth.walkable) - sum(Polygon(r).area for r in truth.holes)
+    names = set(venue.names) if venue is not None else {s.name for s in truth.shops}
+    landmarks = [s.name for s in truth.shops if s.name in names]
+    return {
+        "name": truth.name,
+        "shops": len(truth.shops),
+        "landmarks": len(landmarks),
+        "signs": sum(s.is_landmark for s in truth.signs),
+        "other_texts": sum(not s.is_landmark for s in truth.signs),
+        "walkable_m2": round(walkable, 1),
+        "landmark_names": sorted(landmarks),
+        "venue_map_names_not_in_world": sorted(names - {s.name for s in truth.shops}),
+    }
+
+
+def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, ax=None,
+               landmarks: set[str] | None = None) -> Path | None:
+    """Top-down ground truth: walkable space, walls, shops with names, signs and their facing.
+
+    ``landmarks``: the names the venue map shows, drawn bold on a darker shop (the others are shops off the map)."""
     family = matplotlib_cjk_family()
     fontkw = {"fontfamily": family} if family else {}
     own = ax is None
@@ -35,12 +57,15 @@ def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, 
         ax.plot([ax_, bx], [ay, by], color="#444444", lw=1.0, zorder=2)
     many = len(truth.shops) > 40
     for shop in truth.shops:
-        ax.add_patch(PolygonPatch(shop.polygon, closed=True, fc="#dfe7f2", ec="#9db0c9", lw=0.5, zorder=1))
+        on_map = landmarks is None or shop.name in landmarks
+        ax.add_patch(PolygonPatch(shop.polygon, closed=True, fc="#b9cde8" if on_map and landmarks else "#dfe7f2",
+                                  ec="#9db0c9", lw=0.5, zorder=1))
         (fx, fy), (gx, gy) = shop.front
         ax.plot([fx, gx], [fy, gy], color="#2c7fb8", lw=2.5, zorder=3)
         cx = np.mean([p[0] for p in shop.polygon[:-1]])
         cy = np.mean([p[1] for p in shop.polygon[:-1]])
-        ax.text(cx, cy, shop.name, ha="center", va="center", fontsize=5 if many else 8, zorder=5, **fontkw)
+        ax.text(cx, cy, shop.name, ha="center", va="center", fontsize=5 if many else 8, zorder=5,
+                color="#0b3d91" if on_map and landmarks else "#555555", **fontkw)
     for sign in truth.signs:
         x, y, _ = sign.centre
         nx, ny = sign.normal
@@ -73,8 +98,9 @@ def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, 
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     n_land = sum(s.is_landmark for s in truth.signs)
+    shown = f", {sum(s.name in landmarks for s in truth.shops)} on the venue map (dark blue)" if landmarks else ""
     ax.set_title(
-        f"{truth.name}: {len(truth.shops)} shops, {n_land} shop signs (red), "
+        f"{truth.name}: {len(truth.shops)} shops{shown}, {n_land} shop signs (red), "
         f"{len(truth.signs) - n_land} distractor texts (orange); simulated",
         fontsize=10,
     )

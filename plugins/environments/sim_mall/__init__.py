@@ -8,6 +8,7 @@ are non-metric drawings of them), or from a seeded procedural generator.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import logging
 import math
 from functools import cached_property
@@ -98,6 +99,10 @@ class VenueMapParams(Params):
     jitter_px: float = Field(4.0, ge=0, le=200)
     drop_rate: float = Field(0.0, ge=0, le=1)
     extra_labels: int = Field(0, ge=0, le=1000)
+    landmark_count: int | None = Field(
+        None, ge=1, le=1000, description="the map shows this many of the world's shops, chosen by world.seed and "
+        "spread over the venue (farthest-point sampling); the others stay in the world with their names and signs "
+        "(null: every shop)")
 
 
 class SimMall(Environment):
@@ -374,8 +379,35 @@ class SimMall(Environment):
                     "environment.params.venue_map.source: 'paper' needs world.source scene1 or scene2; "
                     "use 'generated' for other worlds"
                 )
-            return self._paper_venue
+            return self._shown_subset(self._paper_venue)
         return self._generate_venue_map(None)
+
+    def landmark_shop_ids(self) -> frozenset[str] | None:
+        """Ids of the shops the venue map shows when ``venue_map.landmark_count`` is set (None: every shop)."""
+        k = self.params.venue_map.landmark_count
+        if k is None:
+            return None
+        from shapely.geometry import Polygon
+
+        from .venue_gen import spread_selection
+
+        shops = self.truth().shops
+        if k > len(shops):
+            raise InputError(
+                f"environment.params.venue_map.landmark_count: {k} is more than the {len(shops)} shops of "
+                f"{self.truth().name}"
+            )
+        centres = np.array([Polygon(s.polygon).representative_point().coords[0] for s in shops])
+        rng = np.random.default_rng([self.params.world.seed, 0x1A4D])
+        return frozenset(shops[i].id for i in spread_selection(centres, k, rng))
+
+    def _shown_subset(self, venue: VenueMap) -> VenueMap:
+        shown = self.landmark_shop_ids()
+        if shown is None:
+            return venue
+        names = {s.name for s in self.truth().shops if s.id in shown}
+        kept = tuple(lm for lm in venue.landmarks if lm.name in names)
+        return dataclasses.replace(venue, landmarks=kept, meta={**venue.meta, "landmark_count": len(kept)})
 
     def write_venue_map(self, png: Path) -> VenueMap:
         """Draw the generated venue map to ``png`` (the same map :meth:`venue_map` returns)."""
@@ -391,6 +423,7 @@ class SimMall(Environment):
             jitter_px=vm.jitter_px,
             drop_rate=vm.drop_rate,
             extra_labels=vm.extra_labels,
+            shown=self.landmark_shop_ids(),
         )
         return generate_venue_map(self.truth(), np.random.default_rng(self.params.world.seed + 1), d, png)
 

@@ -29,6 +29,7 @@ class MapDistortion:
     jitter_px: float = 4.0
     drop_rate: float = 0.0
     extra_labels: int = 0
+    shown: frozenset[str] | None = None  # ids of the shops the map shows (None: every shop)
 
 
 class MapWarp:
@@ -91,6 +92,25 @@ def _pin(draw: ImageDraw.ImageDraw, tip: tuple[float, float], r: float) -> tuple
     return head
 
 
+def spread_selection(points: np.ndarray, k: int, rng: np.random.Generator) -> list[int]:
+    """``k`` indices of ``points`` spread over them: a random first one, then farthest-point sampling.
+
+    Ties are broken at random, so the choice depends on the seed only."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    if not 1 <= k <= len(points):
+        raise ValueError(f"cannot choose {k} of {len(points)} points")
+    chosen = [int(rng.integers(len(points)))]
+    nearest = np.linalg.norm(points - points[chosen[0]], axis=1)
+    jitter = rng.uniform(0, 1e-6, len(points))  # seeded tie-breaking
+    nearest[chosen[0]] = -np.inf
+    while len(chosen) < k:
+        nxt = int(np.argmax(nearest + jitter))
+        chosen.append(nxt)
+        nearest = np.minimum(nearest, np.linalg.norm(points - points[nxt], axis=1))
+        nearest[chosen] = -np.inf  # each point once, even where points coincide
+    return sorted(chosen)
+
+
 def generate_venue_map(
     truth: WorldTruth,
     rng: np.random.Generator,
@@ -103,7 +123,7 @@ def generate_venue_map(
 
     centres = np.array([Polygon(s.polygon).representative_point().coords[0] for s in truth.shops])
     warp = MapWarp(np.array([p for ring in truth.walkable for p in ring]), rng, d, labels=centres)
-    keep = [rng.random() >= d.drop_rate for _ in truth.shops]
+    keep = [rng.random() >= d.drop_rate and (d.shown is None or s.id in d.shown) for s in truth.shops]
     shops = [s for s, k in zip(truth.shops, keep) if k]
     positions = warp(centres[np.array(keep, dtype=bool)]) if shops else np.zeros((0, 2))
     positions += rng.normal(0, d.jitter_px, positions.shape)
