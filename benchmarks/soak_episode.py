@@ -6,7 +6,8 @@ Samples the process's resident set size and the wall time at every simulated
 minute through an episode observer, and reports the RSS growth after the
 first ``--warmup-s`` simulated seconds (priors, world and renderer are built by
 then) as MB per simulated hour. An episode that ends early (every landmark
-found, or explored) is reported as such. Numbers are for the machine it runs
+found, or explored) is reported as such; planning failures do not end it
+(``run.stuck_limit`` is raised by default: this measures memory, not search). Numbers are for the machine it runs
 on: a shared, noisy one here; wall times are medians per simulated minute.
 """
 
@@ -26,7 +27,7 @@ def rss_mb() -> float:
         return int(fh.read().split()[1]) * 4096 / 2**20
 
 
-def soak(config: Path, sim_s: float, warmup_s: float) -> dict:
+def soak(config: Path, sim_s: float, warmup_s: float, overrides: list[str]) -> dict:
     from sigframe import hookimpl
     from sigframe.config import load_config
     from sigframe.episode import Episode
@@ -40,7 +41,7 @@ def soak(config: Path, sim_s: float, warmup_s: float) -> dict:
             if not samples or step.t - samples[-1][0] >= 60.0 - 1e-6:
                 samples.append((round(step.t, 1), round(time.perf_counter() - wall0, 1), round(rss_mb(), 1)))
 
-    cfg = load_config(config, [f"run.max_sim_time_s={sim_s}"])
+    cfg = load_config(config, [f"run.max_sim_time_s={sim_s}", *overrides])
     episode = Episode(cfg, observers=[Sampler()])
     try:
         metrics = episode.run()
@@ -71,9 +72,19 @@ def main() -> None:
     ap.add_argument("--config", type=Path, default=REPO / "examples" / "explore-grand-place.yaml")
     ap.add_argument("--sim-s", type=float, default=3600.0)
     ap.add_argument("--warmup-s", type=float, default=300.0, help="RSS growth is measured after this")
+    ap.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=None,
+        metavar="KEY=VALUE",
+        help="config overrides (default: run.stuck_limit=100000, so the episode lasts the hour "
+        "even where planning fails for long)",
+    )
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
-    result = soak(args.config, args.sim_s, args.warmup_s)
+    overrides = args.overrides if args.overrides is not None else ["run.stuck_limit=100000"]
+    result = soak(args.config, args.sim_s, args.warmup_s, overrides)
     print(json.dumps(result, indent=2, ensure_ascii=False))
     if args.json:
         args.json.write_text(json.dumps(result, indent=2, ensure_ascii=False))

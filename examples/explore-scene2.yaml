@@ -3,7 +3,8 @@
 environment:
   name: sim-mall
   params:
-    world: {source: scene2, seed: 0, pedestrians: 8}
+    # landmarks-only: the worlds the README's Table III-IV were measured in (the open-world suite uses the mall layout)
+    world: {source: scene2, layout: landmarks-only, seed: 0, pedestrians: 8}
     venue_map: {source: paper}
 mapper: {name: occupancy}
 frontier_detector: {name: grid}

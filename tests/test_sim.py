@@ -7,12 +7,11 @@ import math
 
 import numpy as np
 import pytest
+from conftest import REPO, VENUES
+from pydantic import ValidationError
 from rapidfuzz import fuzz
 
 from sigframe import default_registry
-from conftest import REPO, VENUES
-from pydantic import ValidationError
-
 from sigframe.errors import InputError
 from sigframe.types import PathCommand, Pose2D, VelocityCommand
 
@@ -20,7 +19,7 @@ SimMall = default_registry().get("environment", "sim-mall").cls
 
 
 def make(**world):
-    params = {"world": {"source": "scene1", "pedestrians": 0, **world}}
+    params = {"world": {"source": "scene1", "layout": "landmarks-only", "pedestrians": 0, **world}}
     if world.get("source", "scene1") not in ("scene1", "scene2"):
         params["venue_map"] = {"source": "generated"}
     return SimMall(SimMall.Params(**params))
@@ -320,8 +319,9 @@ def make_env(world, venue_map=None):
 
 
 def test_landmark_count_shows_a_seeded_spread_subset_of_the_shops():
-    from sigframe_plugins.environments.sim_mall.venue_gen import spread_selection
     from shapely.geometry import Polygon
+
+    from sigframe_plugins.environments.sim_mall.venue_gen import spread_selection
 
     osm = {"source": "osm", "osm_path": str(VENUES / "caserne.geojson"), "osm_level": "0", "pedestrians": 0}
     env = make_env(world=osm, venue_map={"source": "generated", "landmark_count": 11})
@@ -352,12 +352,14 @@ def test_landmark_count_shows_a_seeded_spread_subset_of_the_shops():
 def test_landmark_count_on_the_papers_venue_map_and_its_bounds():
     env = make_env(world={"source": "scene2", "pedestrians": 0}, venue_map={"source": "paper", "landmark_count": 4})
     try:
-        assert len(env.venue_map().landmarks) == 4 and len(env.truth().shops) == 9
+        assert len(env.venue_map().landmarks) == 4 and len(env.truth().shops) >= 45  # the mall keeps every shop
     finally:
         env.close()
-    too_many = make_env(world={"source": "scene2", "pedestrians": 0}, venue_map={"source": "paper", "landmark_count": 40})
+    too_many = make_env(
+        world={"source": "scene2", "pedestrians": 0}, venue_map={"source": "paper", "landmark_count": 40}
+    )
     try:
-        with pytest.raises(InputError, match="landmark_count: 40 is more than the 9 shops of scene2"):
+        with pytest.raises(InputError, match="landmark_count: 40 is more than the 9 shops of scene2 the venue map"):
             too_many.venue_map()
     finally:
         too_many.close()
@@ -367,9 +369,80 @@ def test_landmark_count_on_the_papers_venue_map_and_its_bounds():
 
 
 def test_sim_show_writes_world_json(tmp_path, cli):
-    res = cli("sim", "show", REPO / "examples" / "sim-caserne.yaml", "--out", tmp_path / "world.png",
-              "--set", "environment.params.venue_map.landmark_count=11")
+    res = cli(
+        "sim",
+        "show",
+        REPO / "examples" / "sim-caserne.yaml",
+        "--out",
+        tmp_path / "world.png",
+        "--set",
+        "environment.params.venue_map.landmark_count=11",
+    )
     assert res.exit_code == 0, res.output
     doc = json.loads((tmp_path / "world.json").read_text(encoding="utf-8"))
     assert doc["shops"] == 33 and doc["landmarks"] == 11 and doc["signs"] >= 33 and doc["walkable_m2"] > 1000
     assert (tmp_path / "world.png").stat().st_size > 50_000
+
+
+# ---------------------------------------------------------------- open world: the paper's venues as malls
+
+
+def test_the_papers_venues_are_malls_full_of_other_shops():
+    from shapely.geometry import Point, Polygon
+
+    env = make_env({"source": "scene2"})
+    again = make_env({"source": "scene2"})
+    try:
+        truth, venue = env.truth(), env.venue_map()
+        names = [s.name for s in truth.shops]
+        landmarks = set(venue.names)
+        assert len(venue.landmarks) == 9 and landmarks <= set(names)
+        assert len(names) >= 45 and len(set(names)) == len(names)
+        assert names == [s.name for s in again.truth().shops]  # seeded
+        others = [n for n in names if n not in landmarks]
+        folded = {"".join(n.split()).casefold() for n in landmarks}
+        assert not any("".join(n.split()).casefold() in folded for n in others)  # no landmark name off the map
+        hard = [
+            n
+            for n in others
+            if any(
+                n != lm and (n.startswith(lm) or set(n) & set(lm) - {" "})
+                for lm in landmarks
+                if any(ord(c) > 0x2E80 for c in lm) or n.startswith(lm)
+            )
+        ]
+        assert hard, "some off-map shops share characters or a chain name with a landmark"
+        walkable = Polygon(truth.walkable[0], [h for h in truth.holes])
+        for sign in (s for s in truth.signs if s.is_landmark):  # shop signs face walkable space
+            x, y, _ = sign.centre
+            assert walkable.buffer(0.05).contains(Point(x + 1.0 * sign.normal[0], y + 1.0 * sign.normal[1])), sign.id
+    finally:
+        env.close()
+        again.close()
+
+
+def test_a_robot_driving_along_a_mall_corridor_sees_passed_signs_at_grazing_angles():
+    env = make_env({"source": "scene2"})
+    try:
+        env.reset(0)
+        truth = env.truth()
+        grazing = []
+        for sign in [s for s in truth.signs if s.is_landmark][:40]:
+            x, y, _ = sign.centre
+            nx_, ny_ = sign.normal
+            along = np.array([-ny_, nx_])
+            for side in (1.0, -1.0):  # in the corridor, 3 m out from the front and 8 m along it, looking back
+                px, py = np.array([x, y]) + 3.0 * np.array([nx_, ny_]) + side * 8.0 * along
+                yaw = math.atan2(-side * along[1], -side * along[0])
+                try:
+                    env.set_pose(Pose2D(px, py, yaw))
+                except InputError:
+                    continue
+                if env.visible_signs(min_pixels=80).get(sign.id):
+                    to_robot = np.array([px - x, py - y])
+                    grazing.append(math.degrees(math.acos(np.dot(to_robot, (nx_, ny_)) / np.linalg.norm(to_robot))))
+            if len(grazing) >= 3:
+                break
+        assert grazing and max(grazing) > 60.0, grazing
+    finally:
+        env.close()

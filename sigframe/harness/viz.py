@@ -36,8 +36,9 @@ def world_summary(truth: WorldTruth, venue=None) -> dict:
     }
 
 
-def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, ax=None,
-               landmarks: set[str] | None = None) -> Path | None:
+def draw_world(
+    truth: WorldTruth, out: str | Path, start: Pose2D | None = None, ax=None, landmarks: set[str] | None = None
+) -> Path | None:
     """Top-down ground truth: walkable space, walls, shops with names, signs and their facing.
 
     ``landmarks``: the names the venue map shows, drawn bold on a darker shop (the others are shops off the map)."""
@@ -58,14 +59,31 @@ def draw_world(truth: WorldTruth, out: str | Path, start: Pose2D | None = None, 
     many = len(truth.shops) > 40
     for shop in truth.shops:
         on_map = landmarks is None or shop.name in landmarks
-        ax.add_patch(PolygonPatch(shop.polygon, closed=True, fc="#b9cde8" if on_map and landmarks else "#dfe7f2",
-                                  ec="#9db0c9", lw=0.5, zorder=1))
+        ax.add_patch(
+            PolygonPatch(
+                shop.polygon,
+                closed=True,
+                fc="#b9cde8" if on_map and landmarks else "#dfe7f2",
+                ec="#9db0c9",
+                lw=0.5,
+                zorder=1,
+            )
+        )
         (fx, fy), (gx, gy) = shop.front
         ax.plot([fx, gx], [fy, gy], color="#2c7fb8", lw=2.5, zorder=3)
         cx = np.mean([p[0] for p in shop.polygon[:-1]])
         cy = np.mean([p[1] for p in shop.polygon[:-1]])
-        ax.text(cx, cy, shop.name, ha="center", va="center", fontsize=5 if many else 8, zorder=5,
-                color="#0b3d91" if on_map and landmarks else "#555555", **fontkw)
+        ax.text(
+            cx,
+            cy,
+            shop.name,
+            ha="center",
+            va="center",
+            fontsize=5 if many else 8,
+            zorder=5,
+            color="#0b3d91" if on_map and landmarks else "#555555",
+            **fontkw,
+        )
     for sign in truth.signs:
         x, y, _ = sign.centre
         nx, ny = sign.normal

@@ -36,6 +36,12 @@ class WorldParams(Params):
     source: Literal["scene1", "scene2", "osm", "procedural"] = Field(
         "scene2", description="the paper's venues, an OSM indoor level, or a procedural mall"
     )
+    layout: Literal["mall", "landmarks-only"] = Field(
+        "mall",
+        description="scene1/scene2: 'mall', the landmarks among shops off the venue map lining every corridor, "
+        "with side wings and atria; 'landmarks-only', each landmark a free-standing island at a junction (the first "
+        "worlds, for comparison)",
+    )
     osm_path: Path | None = Field(None, description="OSM indoor GeoJSON (source=osm)")
     osm_level: str = Field("0", description="OSM level (source=osm)")
     shops: int = Field(16, ge=1, le=500, description="number of shops (source=procedural)")
@@ -100,9 +106,13 @@ class VenueMapParams(Params):
     drop_rate: float = Field(0.0, ge=0, le=1)
     extra_labels: int = Field(0, ge=0, le=1000)
     landmark_count: int | None = Field(
-        None, ge=1, le=1000, description="the map shows this many of the world's shops, chosen by world.seed and "
+        None,
+        ge=1,
+        le=1000,
+        description="the map shows this many of the world's shops, chosen by world.seed and "
         "spread over the venue (farthest-point sampling); the others stay in the world with their names and signs "
-        "(null: every shop)")
+        "(null: every shop)",
+    )
 
 
 class SimMall(Environment):
@@ -137,7 +147,7 @@ class SimMall(Environment):
 
     @cached_property
     def plan(self):
-        from .floorplan import floorplan_from_anchors, floorplan_from_osm, procedural_floorplan
+        from .floorplan import floorplan_from_anchors, floorplan_from_osm, mall_from_anchors, procedural_floorplan
 
         w = self.params.world
         if w.source == "osm":
@@ -159,7 +169,10 @@ class SimMall(Environment):
         amps = rng.normal(0, 0.04 * extent, (3, 2))
         d2 = np.sum((anchors[:, None] - centres[None]) ** 2, axis=2)
         anchors = anchors + np.exp(-d2 / (2 * (0.4 * extent) ** 2)) @ amps
-        return floorplan_from_anchors(w.source, [lm.name for lm in paper.landmarks], anchors)
+        names = [lm.name for lm in paper.landmarks]
+        if w.layout == "landmarks-only":
+            return floorplan_from_anchors(w.source, names, anchors)
+        return mall_from_anchors(w.source, names, anchors, w.seed)
 
     @cached_property
     def _paper_venue(self) -> VenueMap:
@@ -392,10 +405,13 @@ class SimMall(Environment):
         from .venue_gen import spread_selection
 
         shops = self.truth().shops
+        if self.params.venue_map.source == "paper":  # the paper's map can show only its own landmarks
+            names = set(self._paper_venue.names)
+            shops = tuple(s for s in shops if s.name in names)
         if k > len(shops):
             raise InputError(
                 f"environment.params.venue_map.landmark_count: {k} is more than the {len(shops)} shops of "
-                f"{self.truth().name}"
+                f"{self.truth().name} the venue map can show"
             )
         centres = np.array([Polygon(s.polygon).representative_point().coords[0] for s in shops])
         rng = np.random.default_rng([self.params.world.seed, 0x1A4D])

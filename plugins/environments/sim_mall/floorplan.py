@@ -369,3 +369,151 @@ def procedural_floorplan(
         if walkable.contains(pillar.buffer(1.0)):
             walkable = walkable.difference(pillar)
     return _attach_shops(f"procedural-{seed}", walkable, shops, None)
+
+
+# ---------------------------------------------------------------- the paper's venues as malls
+
+
+def mall_from_anchors(
+    name: str,
+    landmark_names: Sequence[str],
+    anchors: np.ndarray,
+    seed: int,
+    corridor_width: float = 6.0,
+    unit_width: float = 6.0,
+    unit_depth: float = 8.0,
+    loop_factor: float = 1.25,
+    wings: float = 0.6,
+    min_others_per_landmark: int = 4,
+) -> FloorPlan:
+    """A mall whose landmarks stand where ``anchors`` put them, among many other shops.
+
+    Corridors join the anchors along their minimum spanning tree plus short loop
+    edges (as :func:`floorplan_from_anchors`), and side wings (dead-end
+    corridors, holding no landmark) branch off about ``wings`` of the anchors;
+    junctions of three or more corridors open into atria. Shop units of
+    ``unit_width`` m frontage line both sides of every corridor, fronts on the
+    corridor edge, so a robot driving along sees their signs at grazing angles.
+    Each landmark takes the free unit whose front is nearest its anchor; every
+    other unit is a shop off the venue map, named from the pool
+    (:func:`~.names.offmap_names`: disjoint from the landmarks, hard negatives
+    included). At least ``min_others_per_landmark`` such shops per landmark.
+    """
+    from .names import offmap_names
+
+    anchors = np.asarray(anchors, dtype=float)
+    n = len(anchors)
+    if n != len(landmark_names) or n < 1:
+        raise InputError(f"{name}: need one anchor per landmark (got {n} anchors, {len(landmark_names)} names)")
+    rng = np.random.default_rng([seed, 0x3A11])
+    graph = _delaunay_graph(anchors)
+    tree = nx.minimum_spanning_tree(graph)
+    median = float(np.median([d for *_, d in tree.edges(data="weight")])) if n > 1 else 30.0
+    corridors = nx.Graph(tree)
+    corridors.add_nodes_from(range(n))
+    for i, j, d in graph.edges(data="weight"):
+        if d <= loop_factor * median:
+            corridors.add_edge(i, j)
+    pos = {i: anchors[i] for i in range(n)}
+    _add_wings(corridors, pos, rng, wings, median, corridor_width, corridor_width + unit_depth)
+    half = corridor_width / 2.0
+    pieces = [LineString([pos[u], pos[v]]).buffer(half, cap_style="square") for u, v in corridors.edges]
+    for node, degree in corridors.degree:
+        if degree >= 3:  # an atrium where corridors meet
+            pieces.append(Point(pos[node]).buffer(half + 4.0, cap_style="square"))
+    walk = shapely.union_all(pieces)
+    units = _line_corridors(corridors, pos, walk, half, unit_width, unit_depth)
+    mids = [np.asarray(_unit_front_mid(u, walk)) for u in units]
+    landmark_unit: dict[int, int] = {}
+    for i in np.argsort([-len(list(corridors.neighbors(k))) for k in range(n)], kind="stable"):
+        free = [k for k in range(len(units)) if k not in landmark_unit.values()]
+        if not free:
+            break
+        landmark_unit[int(i)] = min(free, key=lambda k: float(np.linalg.norm(mids[k] - anchors[i])))
+    others = [k for k in range(len(units)) if k not in landmark_unit.values()]
+    if len(landmark_unit) < n or len(others) < min_others_per_landmark * n:
+        raise InputError(
+            f"{name}: the corridors hold {len(units)} shop units, too few for {n} landmarks and "
+            f"{min_others_per_landmark} other shops each; spread the layout"
+        )
+    names = offmap_names(list(landmark_names), len(others), rng)
+    shops = [(f"L{i:03d}", landmark_names[i], units[k]) for i, k in sorted(landmark_unit.items())]
+    shops += [(f"S{j:03d}", names[j], units[k]) for j, k in enumerate(others)]
+    walkable = _largest(walk.difference(shapely.union_all(units)).buffer(-0.2).buffer(0.2))
+    return _attach_shops(name, walkable, shops, None)
+
+
+def _add_wings(
+    corridors: nx.Graph,
+    pos: dict,
+    rng: np.random.Generator,
+    share: float,
+    median: float,
+    width: float,
+    clearance: float,
+) -> None:
+    """Dead-end corridors holding no landmark: every end of the network runs on past its last anchor, and
+    ``share`` of the other anchors get a side wing, each 0.6-1.0 times the median corridor long (at least 20 m),
+    kept ``clearance`` m from other corridors so both can be lined with shops."""
+    nodes = list(corridors.nodes)
+    ends = [k for k in nodes if corridors.degree[k] == 1]
+    inner = [k for k in nodes if corridors.degree[k] == 2]
+    rng.shuffle(inner)
+    for k in ends + inner[: int(round(share * len(inner)))]:
+        used = [math.atan2(*(pos[j] - pos[k])[::-1]) for j in corridors.neighbors(k)]
+        if corridors.degree[k] == 1:  # straight on, away from the one neighbour
+            candidates = [used[0] + math.pi + rng.uniform(-0.3, 0.3) for _ in range(6)]
+        else:
+            candidates = [rng.uniform(-math.pi, math.pi) for _ in range(16)]
+        for angle in candidates:
+            if not all(abs((angle - u + math.pi) % (2 * math.pi) - math.pi) > math.radians(60) for u in used):
+                continue
+            length = rng.uniform(0.6, 1.0) * max(median, 20.0)
+            step = np.array([math.cos(angle), math.sin(angle)])
+            spur = LineString([pos[k] + clearance * step, pos[k] + length * step])
+            edges = [LineString([pos[u], pos[v]]) for u, v in corridors.edges if k not in (u, v)]
+            if edges and min(spur.distance(e) for e in edges) < clearance:
+                continue  # it would run into another corridor's shops
+            node = ("wing", k)
+            pos[node] = pos[k] + length * step
+            corridors.add_edge(k, node)
+            break
+
+
+def _line_corridors(
+    corridors: nx.Graph, pos: dict, walk, half: float, unit_width: float, unit_depth: float
+) -> list[Polygon]:
+    """Shop units along both sides of every corridor, fronts on its edge, none overlapping the walk or another."""
+    units: list[Polygon] = []
+    taken = walk
+    for u, v in corridors.edges:
+        a, b = np.asarray(pos[u], float), np.asarray(pos[v], float)
+        length = float(np.linalg.norm(b - a))
+        direction = (b - a) / length
+        normal = np.array([-direction[1], direction[0]])
+        count = int((length - 2 * half) // unit_width)
+        for side in (normal, -normal):
+            for k in range(count):
+                start = a + direction * (half + k * unit_width)
+                front_a = start + side * half
+                front_b = front_a + direction * unit_width
+                unit = Polygon(
+                    [
+                        tuple(front_a),
+                        tuple(front_b),
+                        tuple(front_b + side * unit_depth),
+                        tuple(front_a + side * unit_depth),
+                    ]
+                )
+                if unit.intersection(taken).area < 0.05 * unit.area:
+                    unit = _largest(unit.difference(taken))
+                    if unit.area >= 0.6 * unit_width * unit_depth:
+                        units.append(unit)
+                        taken = taken.union(unit)
+    return units
+
+
+def _unit_front_mid(unit: Polygon, walk) -> tuple[float, float]:
+    front = unit.exterior.intersection(walk.buffer(0.05))
+    point = front.centroid if not front.is_empty else unit.centroid
+    return (point.x, point.y)

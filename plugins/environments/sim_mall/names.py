@@ -87,3 +87,71 @@ def shop_names(rng: np.random.Generator, n: int) -> list[str]:
         if name not in names:
             names.append(name)
     return names
+
+
+def name_pool(path=None) -> dict:
+    """The repo's pool of names for shops off the venue map (``data/shop_names_hk.json``)."""
+    import json
+    from pathlib import Path
+
+    path = Path(path) if path is not None else Path(__file__).parent / "data" / "shop_names_hk.json"
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def _is_cjk(text: str) -> bool:
+    return any(ord(ch) > 0x2E80 for ch in text)
+
+
+def hard_negatives(landmarks: list[str], rng: np.random.Generator, pool: dict) -> list[str]:
+    """Names a recognizer can confuse with a landmark: the same chain with another suffix (Latin), a name sharing
+    its characters (CJK: a landmark character with pool characters, or the landmark with a suffix)."""
+    out = []
+    cjk_chars = sorted({ch for name in pool["cjk"] for ch in name})
+    for name in landmarks:
+        if _is_cjk(name):
+            if rng.random() < 0.5:
+                out.append(name + str(rng.choice(pool["cjk_suffixes"])))
+            else:
+                keep = str(rng.choice(list(name)))
+                out.append(keep + "".join(rng.choice(cjk_chars, size=max(1, len(name) - 1))))
+        else:
+            out.append(name + str(rng.choice(pool["suffixes"])))
+    return out
+
+
+def offmap_names(
+    landmarks: list[str],
+    n: int,
+    rng: np.random.Generator,
+    cjk_share: float = 0.5,
+    hard: int | None = None,
+    pool: dict | None = None,
+) -> list[str]:
+    """``n`` distinct names for shops the venue map does not show, never one of ``landmarks``.
+
+    ``hard`` of them (default: about one per two landmarks) are hard negatives of the landmarks; the rest come
+    from the pool, ``cjk_share`` of them CJK, then from the seeded syllable generator once the pool runs out."""
+    pool = pool or name_pool()
+    taken = {_fold(x) for x in landmarks}
+    out: list[str] = []
+
+    def add(name: str) -> None:
+        if _fold(name) not in taken and len(out) < n:
+            taken.add(_fold(name))
+            out.append(name)
+
+    hard = max(1, len(landmarks) // 2) if hard is None else hard
+    for name in hard_negatives([str(x) for x in rng.permutation(landmarks)][:hard], rng, pool) if landmarks else []:
+        add(name)
+    cjk = list(rng.permutation(pool["cjk"]))
+    latin = list(rng.permutation(pool["latin"]))
+    while len(out) < n and (cjk or latin):
+        source = cjk if (rng.random() < cjk_share and cjk) or not latin else latin
+        add(str(source.pop()))
+    while len(out) < n:
+        add(latin_name(rng) if rng.random() > cjk_share else cjk_name(rng))
+    return [str(name) for name in rng.permutation(out)]
+
+
+def _fold(name: str) -> str:
+    return "".join(name.split()).casefold()
