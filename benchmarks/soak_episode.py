@@ -78,12 +78,12 @@ def main() -> None:
         action="append",
         default=None,
         metavar="KEY=VALUE",
-        help="config overrides (default: run.stuck_limit=100000, so the episode lasts the hour "
+        help="config overrides (default: run.stuck_limit=10000, so the episode lasts the hour "
         "even where planning fails for long)",
     )
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
-    overrides = args.overrides if args.overrides is not None else ["run.stuck_limit=100000"]
+    overrides = args.overrides if args.overrides is not None else ["run.stuck_limit=10000"]
     result = soak(args.config, args.sim_s, args.warmup_s, overrides)
     print(json.dumps(result, indent=2, ensure_ascii=False))
     if args.json:
