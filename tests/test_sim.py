@@ -446,3 +446,19 @@ def test_a_robot_driving_along_a_mall_corridor_sees_passed_signs_at_grazing_angl
         assert grazing and max(grazing) > 60.0, grazing
     finally:
         env.close()
+
+
+def test_a_procedural_mall_too_small_for_its_shops_grows():
+    env = make_env({"source": "procedural", "shops": 40, "seed": 12}, {"source": "generated", "landmark_count": 9})
+    try:
+        assert len(env.truth().shops) == 40 and len(env.venue_map().landmarks) == 9
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("config", sorted((REPO / "examples" / "open-world").glob("*.yaml")), ids=lambda p: p.stem)
+def test_open_world_suite_configs_validate(config):
+    from sigframe.config import load_config
+
+    cfg = load_config(config)
+    assert cfg.components["environment"].params.world.layout == "mall" or "mall" not in config.stem

@@ -303,16 +303,18 @@ def procedural_floorplan(
     shop_depth: float = 7.0,
     loop_probability: float = 0.25,
     atrium_probability: float = 0.5,
+    min_cells: int = 2,
 ) -> FloorPlan:
     """A seeded random mall: corridors on a grid (a random spanning tree plus loops),
     square atria at junctions with pillars, and shop units lining both corridor sides.
     ``n_shops`` units get names and signs; the rest stay closed (blank fronts).
+    A grid too small for them once overlaps are cut is grown by one cell, same seed.
     """
     if n_shops < 1:
         raise InputError(f"procedural mall needs at least 1 shop, got {n_shops}")
     rng = np.random.default_rng(seed)
     per_edge = 2 * max(1, int((grid_spacing_m - corridor_width) // shop_width))
-    cells = 2
+    cells = min_cells
     while True:  # grow the grid until it has 1.5x the units needed
         grid = nx.grid_2d_graph(cells, cells)
         if (grid.number_of_nodes() - 1) * per_edge >= 1.5 * n_shops:
@@ -356,7 +358,20 @@ def procedural_floorplan(
                     units.append(unit)
                     taken = taken.union(unit)
     if len(units) < n_shops:
-        raise InputError(f"procedural mall {seed}: only {len(units)} shop units fit, {n_shops} asked")
+        if cells >= 24:
+            raise InputError(f"procedural mall {seed}: only {len(units)} shop units fit, {n_shops} asked")
+        # overlaps at junctions and atria left too few units: the next grid size, same seed
+        return procedural_floorplan(
+            seed,
+            n_shops,
+            grid_spacing_m,
+            corridor_width,
+            shop_width,
+            shop_depth,
+            loop_probability,
+            atrium_probability,
+            min_cells=cells + 1,
+        )
     from .names import shop_names
 
     names = shop_names(rng, n_shops)
