@@ -335,28 +335,16 @@ def procedural_floorplan(
             atria.append(node)
             pieces.append(Point(pos[node]).buffer(half + 5.0, cap_style="square"))
     corridors = shapely.union_all(pieces)
-    units: list[Polygon] = []
-    taken = corridors
-    for u, v in corridors_graph.edges:
-        a, b = pos[u], pos[v]
-        direction = (b - a) / np.linalg.norm(b - a)
-        normal = np.array([-direction[1], direction[0]])
-        for side in (normal, -normal):
-            for k in range(per_edge // 2):
-                start = a + direction * (half + 0.5 + k * shop_width)
-                front_a, front_b = start + side * half, start + direction * shop_width + side * half
-                unit = Polygon(
-                    [
-                        tuple(front_a),
-                        tuple(front_b),
-                        tuple(front_b + side * shop_depth),
-                        tuple(front_a + side * shop_depth),
-                    ]
-                )
-                if unit.intersection(taken).area < 0.05 * unit.area:
-                    unit = _largest(unit.difference(taken))
-                    units.append(unit)
-                    taken = taken.union(unit)
+    units = _line_corridors(
+        corridors_graph,
+        pos,
+        corridors,
+        half,
+        shop_width,
+        shop_depth,
+        start_m=half + 0.5,
+        per_side=lambda length: per_edge // 2,
+    )
     if len(units) < n_shops:
         if cells >= 24:
             raise InputError(f"procedural mall {seed}: only {len(units)} shop units fit, {n_shops} asked")
@@ -437,7 +425,7 @@ def mall_from_anchors(
         if degree >= 3:  # an atrium where corridors meet
             pieces.append(Point(pos[node]).buffer(half + 4.0, cap_style="square"))
     walk = shapely.union_all(pieces)
-    units = _line_corridors(corridors, pos, walk, half, unit_width, unit_depth)
+    units = _line_corridors(corridors, pos, walk, half, unit_width, unit_depth, min_area_share=0.6)
     mids = [np.asarray(_unit_front_mid(u, walk)) for u in units]
     landmark_unit: dict[int, int] = {}
     for i in np.argsort([-len(list(corridors.neighbors(k))) for k in range(n)], kind="stable"):
@@ -496,9 +484,22 @@ def _add_wings(
 
 
 def _line_corridors(
-    corridors: nx.Graph, pos: dict, walk, half: float, unit_width: float, unit_depth: float
+    corridors: nx.Graph,
+    pos: dict,
+    walk,
+    half: float,
+    unit_width: float,
+    unit_depth: float,
+    start_m: float | None = None,
+    per_side=None,
+    min_area_share: float = 0.0,
 ) -> list[Polygon]:
-    """Shop units along both sides of every corridor, fronts on its edge, none overlapping the walk or another."""
+    """Shop units along both sides of every corridor, fronts on its edge, none overlapping the walk or another.
+
+    Units start ``start_m`` along each corridor (default: past the crossing corridor's half width);
+    ``per_side(length)`` of them per side (default: as many as fit); a unit cut by its neighbours to less
+    than ``min_area_share`` of its size is left out."""
+    start_m = half if start_m is None else start_m
     units: list[Polygon] = []
     taken = walk
     for u, v in corridors.edges:
@@ -506,11 +507,10 @@ def _line_corridors(
         length = float(np.linalg.norm(b - a))
         direction = (b - a) / length
         normal = np.array([-direction[1], direction[0]])
-        count = int((length - 2 * half) // unit_width)
+        count = per_side(length) if per_side is not None else int((length - 2 * half) // unit_width)
         for side in (normal, -normal):
             for k in range(count):
-                start = a + direction * (half + k * unit_width)
-                front_a = start + side * half
+                front_a = a + direction * (start_m + k * unit_width) + side * half
                 front_b = front_a + direction * unit_width
                 unit = Polygon(
                     [
@@ -522,7 +522,7 @@ def _line_corridors(
                 )
                 if unit.intersection(taken).area < 0.05 * unit.area:
                     unit = _largest(unit.difference(taken))
-                    if unit.area >= 0.6 * unit_width * unit_depth:
+                    if unit.area >= min_area_share * unit_width * unit_depth:
                         units.append(unit)
                         taken = taken.union(unit)
     return units
