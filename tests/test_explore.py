@@ -693,3 +693,25 @@ def test_method_presets_validate_and_bad_ones_are_refused(tmp_path, cli):
         Method.parse(str(tmp_path / "absent.yaml"))
     res = cli("methods", "--json")
     assert res.exit_code == 0 and {m["name"] for m in json.loads(res.output)} == set(names)
+
+
+def test_the_scorer_judges_by_the_sign_a_recognition_belongs_to():
+    from sigframe.harness.scoring import judge_recognition
+    from sigframe.truth import ShopTruth, SignTruth, WorldTruth
+
+    def shop(k, name, x):
+        sign = SignTruth(f"sign_{k}", name, f"s{k}", True, (x, 0.0, 3.0), (0.0, 1.0), 4.0, 1.0, "test")
+        return ShopTruth(
+            f"s{k}", name, ((x - 3, -8), (x + 3, -8), (x + 3, 0), (x - 3, 0)), ((x - 3, 0), (x + 3, 0)), (sign.id,)
+        ), sign
+
+    (a, sa), (b, sb), (c, sc) = shop(0, "Alpha", 0.0), shop(1, "Beta", 6.0), shop(2, "Gamma Express", 12.0)
+    truth = WorldTruth("row", (), (), (), (a, b, c), (sa, sb, sc))
+    on_map = {"Alpha", "Beta"}
+    assert judge_recognition(truth, "Alpha", (0.5, 0.8, 3.0), on_map).right  # at its own sign
+    off = judge_recognition(truth, "Alpha", (11.0, 1.0, 3.0), on_map)  # the off-map shop's sign, 11 m from Alpha's
+    assert (off.kind, off.owner) == ("off_map", "Gamma Express")
+    mixed = judge_recognition(truth, "Alpha", (5.2, 0.5, 3.0), on_map)  # nearer Beta's sign than its own (5.2 m)
+    assert (mixed.kind, mixed.owner) == ("confusion", "Beta")
+    nowhere = judge_recognition(truth, "Alpha", (40.0, 30.0, 3.0), on_map)
+    assert (nowhere.kind, nowhere.owner) == ("off_map", None)
