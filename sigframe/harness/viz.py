@@ -186,7 +186,7 @@ def draw_episode(episode, metrics: dict, out: str | Path, scorer=None) -> Path:
     aspect = (max(ys) - min(ys) + 10) / (max(xs) - min(xs) + 10)
     fig, ax = plt.subplots(figsize=(13, max(4.0, min(13.0, 13 * aspect))), dpi=110)
     if truth is not None:
-        draw_world(truth, None, ax=ax)
+        draw_world(truth, None, ax=ax, landmarks=set(agent.venue.names))
         traj = (
             np.array([(x, y) for _, x, y, _ in scorer.true_trajectory]).reshape(-1, 2) if scorer else np.zeros((0, 2))
         )
