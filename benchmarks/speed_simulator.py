@@ -53,16 +53,25 @@ def bench_frames(env, frames: int) -> dict:
     }
 
 
-def bench_build(repeats: int = 3) -> dict:
+WORLDS = {
+    "scene2-landmarks-only": {"source": "scene2", "layout": "landmarks-only"},
+    "scene2-mall": {"source": "scene2"},
+    "caserne": {"source": "osm", "osm_path": str(REPO / "examples/venues/caserne.geojson"), "osm_level": "0"},
+    "grand-place": {"source": "osm", "osm_path": str(REPO / "examples/venues/grand-place.geojson"), "osm_level": "1"},
+}
+
+
+def bench_build(name: str, repeats: int = 3) -> dict:
+    """World build and first observation, median of ``repeats``."""
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        env = env_of(source="osm", osm_path=str(REPO / "examples/venues/caserne.geojson"), osm_level="0")
+        env = env_of(**WORLDS[name])
         env.reset(0)
         times.append(time.perf_counter() - t0)
         shops = len(env.truth().shops)
         env.close()
-    return {"caserne_build_s_median": statistics.median(times), "caserne_shops": shops}
+    return {"build_s_median": round(statistics.median(times), 2), "shops": shops}
 
 
 def check_determinism() -> bool:
@@ -87,16 +96,13 @@ def main() -> None:
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     results = {}
-    for name, world in [
-        ("scene2", {"source": "scene2"}),
-        ("caserne", {"source": "osm", "osm_path": str(REPO / "examples/venues/caserne.geojson"), "osm_level": "0"}),
-    ]:
+    for name, world in WORLDS.items():
         env = env_of(**world)
         try:
             results[name] = bench_frames(env, args.frames)
         finally:
             env.close()
-    results["build"] = bench_build()
+        results[name].update(bench_build(name))
     results["deterministic"] = check_determinism()
     print(json.dumps(results, indent=2))
     if args.json:

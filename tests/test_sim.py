@@ -462,3 +462,33 @@ def test_open_world_suite_configs_validate(config):
 
     cfg = load_config(config)
     assert cfg.components["environment"].params.world.layout == "mall" or "mall" not in config.stem
+
+
+def test_double_sided_blade_signs_read_the_right_way_round_from_both_sides():
+    spotter = default_registry().build("spotter", "ppocr")
+    env = make_env({"source": "scene2"})
+    try:
+        env.reset(0)
+        read = []
+        for blade in [s for s in env.truth().signs if s.id.startswith("blade_")]:
+            x, y, _ = blade.centre
+            n = np.array(blade.normal)
+            views = []
+            for side in (1.0, -1.0):
+                p = np.array([x, y]) + side * 4.0 * n
+                try:
+                    views.append(env.set_pose(Pose2D(p[0], p[1], math.atan2(-side * n[1], -side * n[0]))).rgb)
+                except InputError:
+                    break
+            if len(views) < 2:
+                continue
+            scores = [
+                max((fuzz.ratio(r.text.casefold(), blade.text.casefold()) for r in spotter.spot(v)), default=0)
+                for v in views
+            ]
+            read.append(scores)
+            if len(read) >= 3:
+                break
+        assert read and any(min(s) >= 80 for s in read), read  # the same name, readable from either side
+    finally:
+        env.close()

@@ -271,13 +271,14 @@ class MallWorld:
         sides = [normal, (-normal[0], -normal[1])] if double_sided else [normal]
         for k, n in enumerate(sides):
             gname = f"{name}_{k}"
-            offset = 0.025 * k  # back to back, never overlapping (z-fighting)
+            offset = 0.025 * k  # back to back, never overlapping (z-fighting); each toward its own reader, so
+            # the face a reader sees is that panel's upright -y face, not the other's mirrored back
             spec.worldbody.add_geom(
                 name=gname,
                 type=mujoco.mjtGeom.mjGEOM_BOX,
                 material=mat.name,
                 size=[width / 2, 0.01, height / 2],
-                pos=[centre[0] - n[0] * offset, centre[1] - n[1] * offset, centre[2]],
+                pos=[centre[0] + n[0] * offset, centre[1] + n[1] * offset, centre[2]],
                 quat=_panel_quat(n, roll),
             )
             names.append(gname)
