@@ -53,8 +53,7 @@ class Episode:
         if missing:
             raise ConfigError(f"{cfg.source}: `sigframe run` needs sections: {', '.join(missing)}")
         self.cfg = cfg
-        c = cfg.components
-        self.env = c[Kind.ENVIRONMENT].build()
+        self.env = cfg.components[Kind.ENVIRONMENT].build()
         try:
             self.robot = self.env.robot_spec()
             self.agent = build_agent(cfg, self.robot)

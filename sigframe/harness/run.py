@@ -74,6 +74,9 @@ def run_episode(
             metrics = episode.run()
         finally:
             episode.close()
+            for watcher in watchers:  # a failed episode must not leave the terminal in the bar's state
+                if isinstance(watcher, ProgressBar):
+                    watcher.bar.stop()
     if interrupt.received:
         metrics["signal"] = interrupt.received[0].name
     return metrics
