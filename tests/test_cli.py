@@ -18,7 +18,7 @@ def test_plugins_lists_components_by_kind(cli):
     assert by_kind == {
         "venue": ["image", "json", "osm-indoor"],
         "route": ["tsp"],
-        "environment": ["sim-mall"],
+        "environment": ["replay", "sim-mall"],
         "spotter": ["ppocr"],
         "generator": ["diffusers", "folder", "font", "synth"],
         "recognizer": ["chinese-clip", "clip", "ocr-edit", "retrieval"],
