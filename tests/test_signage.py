@@ -27,7 +27,8 @@ def spotter():
 
 @pytest.fixture(scope="module")
 def scene2():
-    env = REG.build("environment", "sim-mall", world={"source": "scene2", "pedestrians": 0})
+    # the landmarks-only world: the 9 signs the paper's AnyText priors were made for
+    env = REG.build("environment", "sim-mall", world={"source": "scene2", "layout": "landmarks-only", "pedestrians": 0})
     env.reset(0)
     yield env
     env.close()
