@@ -218,14 +218,7 @@ def floorplan_from_anchors(
         raise InputError(f"{name}: need one anchor per shop name (got {n} anchors, {len(names)} names)")
     if n > 1 and np.min(_pairwise(anchors) + np.eye(n) * 1e9) < 3.0:
         raise InputError(f"{name}: two shop anchors are less than 3 m apart; spread the layout")
-    graph = _delaunay_graph(anchors)
-    tree = nx.minimum_spanning_tree(graph)
-    median = float(np.median([d for *_, d in tree.edges(data="weight")])) if n > 1 else 10.0
-    corridor_graph = nx.Graph(tree)
-    corridor_graph.add_nodes_from(range(n))
-    for i, j, d in graph.edges(data="weight"):
-        if d <= loop_factor * median:
-            corridor_graph.add_edge(i, j, weight=d)
+    corridor_graph, _ = _corridor_graph(anchors, loop_factor, lone_median=10.0)
     dists = _pairwise(anchors) + np.eye(n) * 1e9
     half = corridor_width / 2.0
     shops: list[tuple[str, str, Polygon]] = []
@@ -257,6 +250,21 @@ def floorplan_from_anchors(
     solid = shapely.union_all([p for *_, p in shops])
     walkable = _largest(shapely.union_all(corridors + rings).difference(solid).buffer(-0.2).buffer(0.2))
     return _attach_shops(name, walkable, shops, None, facing)
+
+
+def _corridor_graph(anchors: np.ndarray, loop_factor: float, lone_median: float) -> tuple[nx.Graph, float]:
+    """Corridors between anchors: their Euclidean minimum spanning tree plus the Delaunay edges no longer than
+    ``loop_factor`` times the tree's median edge; and that median (``lone_median`` for a single anchor)."""
+    n = len(anchors)
+    graph = _delaunay_graph(anchors)
+    tree = nx.minimum_spanning_tree(graph)
+    median = float(np.median([d for *_, d in tree.edges(data="weight")])) if n > 1 else lone_median
+    corridors = nx.Graph(tree)
+    corridors.add_nodes_from(range(n))
+    for i, j, d in graph.edges(data="weight"):
+        if d <= loop_factor * median:
+            corridors.add_edge(i, j, weight=d)
+    return corridors, median
 
 
 def _pairwise(points: np.ndarray) -> np.ndarray:
@@ -409,14 +417,7 @@ def mall_from_anchors(
     if n != len(landmark_names) or n < 1:
         raise InputError(f"{name}: need one anchor per landmark (got {n} anchors, {len(landmark_names)} names)")
     rng = np.random.default_rng([seed, 0x3A11])
-    graph = _delaunay_graph(anchors)
-    tree = nx.minimum_spanning_tree(graph)
-    median = float(np.median([d for *_, d in tree.edges(data="weight")])) if n > 1 else 30.0
-    corridors = nx.Graph(tree)
-    corridors.add_nodes_from(range(n))
-    for i, j, d in graph.edges(data="weight"):
-        if d <= loop_factor * median:
-            corridors.add_edge(i, j)
+    corridors, median = _corridor_graph(anchors, loop_factor, lone_median=30.0)
     pos = {i: anchors[i] for i in range(n)}
     _add_wings(corridors, pos, rng, wings, median, corridor_width, corridor_width + unit_depth)
     half = corridor_width / 2.0
