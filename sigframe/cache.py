@@ -42,7 +42,7 @@ def cached_file(path: Path, build: Callable[[Path], None], validate: Callable[[P
         try:
             validate(path)
             return path
-        except Exception as err:
+        except Exception as err:  # any failure to read derived data means: rebuild it
             log.warning(
                 "%s cache entry %s is unusable (%s: %s); removing and rebuilding it",
                 what,

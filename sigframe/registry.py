@@ -342,7 +342,7 @@ def build_registry(extra_plugins: Iterable[object] = (), entry_points: bool = Tr
             seen.add(label)
             try:
                 plugins.append((label, ep.load()))
-            except Exception as err:
+            except Exception as err:  # any import error is the plugin's
                 registry.load_failures.append(LoadFailure(label, f"{type(err).__name__}: {err}"))
     for i, mod in enumerate(extra_plugins):
         plugins.append((getattr(mod, "__name__", f"plugin-{i}"), mod))
@@ -358,7 +358,7 @@ def build_registry(extra_plugins: Iterable[object] = (), entry_points: bool = Tr
             registry._current_plugin = label
             try:
                 impl.function(registry=registry)
-            except Exception as err:
+            except Exception as err:  # a failing plugin is reported, the others still load
                 registry.load_failures.append(LoadFailure(label, f"{type(err).__name__}: {err}"))
     registry._current_plugin = "<direct>"
     for failure in registry.load_failures:

@@ -119,7 +119,7 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         (trial.out / "oracle.json").write_text(json.dumps(oracle, ensure_ascii=False, indent=1), encoding="utf-8")
         metrics = run_episode(cfg, trial.out, show_progress=False)
         return {**trial.key, "status": "ok", "metrics": metrics, "oracle": oracle}
-    except Exception as err:
+    except Exception as err:  # a crashing trial must not stop the sweep
         (trial.out / "error.txt").write_text(traceback.format_exc(), encoding="utf-8")
         return {**trial.key, "status": "error", "error": f"{type(err).__name__}: {err}"}
 

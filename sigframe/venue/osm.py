@@ -143,7 +143,7 @@ def _indoor_polygons(data: dict[str, Any], source: str):
             continue
         try:
             g = shape(geom)
-        except Exception as err:
+        except Exception as err:  # shapely raises several types on bad coords
             log.warning("%s: feature %d: unreadable geometry skipped: %s", source, i, err)
             continue
         yield str(feat.get("id") or props.get("id") or f"feature/{i}"), props, g

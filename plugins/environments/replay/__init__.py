@@ -131,7 +131,7 @@ class ReplayEnvironment(Environment):
         try:
             self._reader = AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
             self._reader.open()
-        except Exception as err:
+        except Exception as err:  # rosbags raises many kinds for a bad file
             raise InputError(
                 f"environment.params.path: {path} is not a readable ROS bag ({type(err).__name__}: {err})"
             ) from None
@@ -207,7 +207,7 @@ class ReplayEnvironment(Environment):
         try:
             for c, ns, raw in self._reader.messages(connections=conns):
                 yield roles[c.id], ns * 1e-9, c, raw
-        except Exception as err:
+        except Exception as err:  # a truncated or damaged bag ends the stream, logged
             self.counts["read_error"] = f"{type(err).__name__}: {err}"
             log.warning("%s: reading stopped (%s: %s); the replay ends here", self.params.path, type(err).__name__, err)
 

@@ -281,7 +281,7 @@ def _delaunay_graph(anchors: np.ndarray) -> nx.Graph:
             for simplex in Delaunay(anchors).simplices:
                 for a, b in ((0, 1), (1, 2), (0, 2)):
                     edges.add(tuple(sorted((int(simplex[a]), int(simplex[b])))))
-        except Exception:
+        except Exception:  # collinear anchors have no triangulation
             edges = set()
     if not edges:
         edges = {(i, j) for i in range(n) for j in range(i + 1, n)}

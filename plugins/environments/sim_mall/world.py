@@ -661,5 +661,5 @@ def _free_gl(context, gl) -> None:
     for resource in (context, gl):
         try:
             resource.free()
-        except Exception:
+        except Exception:  # already freed
             pass
