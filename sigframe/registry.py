@@ -122,12 +122,13 @@ def _path_params(model: BaseModel) -> list[Path]:
 
 
 @functools.lru_cache(maxsize=512)
-def _digest_cached(path: str, stamp: tuple) -> str:
+def _digest_cached(root: str, stamp: tuple[tuple[str, int, int], ...]) -> str:
+    """The digest of the files ``stamp`` lists (path, size, mtime), named relative to ``root``."""
     h = hashlib.sha256()
-    root = Path(path)
-    files = sorted(p for p in root.rglob("*") if p.is_file()) if root.is_dir() else [root]
-    for f in files:
-        h.update(str(f.relative_to(root) if root.is_dir() else f.name).encode())
+    base = Path(root)
+    for name, _, _ in stamp:
+        f = Path(name)
+        h.update(str(f.relative_to(base) if base.is_dir() else f.name).encode())
         with open(f, "rb") as fh:
             for block in iter(lambda: fh.read(1 << 20), b""):
                 h.update(block)
@@ -138,12 +139,12 @@ def content_digest(path: Path) -> str:
     """A digest of a file's bytes, or of every file (relative name + bytes) under a folder; "missing" if absent.
 
     Memoised per process on the files' sizes and modification times."""
-    path = Path(path)
+    path = Path(path).resolve()
     if not path.exists():
         return f"missing:{path}"
     files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
     stamp = tuple((str(f), f.stat().st_size, f.stat().st_mtime_ns) for f in files)
-    return _digest_cached(str(path.resolve()), stamp)
+    return _digest_cached(str(path), stamp)
 
 
 @functools.cache
