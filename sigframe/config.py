@@ -75,7 +75,7 @@ class RunSection(BaseModel):
         60.0,
         gt=0,
         le=86400,
-        description="a next landmark not recognised this long after the robot came within 8 m of "
+        description="a next landmark not recognised this long after the robot came within control.subgoal_near_m of "
         "where the aligned map puts it is passed over until the rest of the route is done (null: never)",
     )
     subgoal_max_std_m: float | None = Field(

@@ -49,9 +49,7 @@ class Episode:
     """
 
     def __init__(self, cfg: PipelineConfig, observers: Iterable[object] = ()) -> None:
-        missing = [k.value for k in REQUIRED if k not in cfg.components]
-        if missing:
-            raise ConfigError(f"{cfg.source}: `sigframe run` needs sections: {', '.join(missing)}")
+        require_sections(cfg, "`sigframe run`")
         self.cfg = cfg
         self.env = cfg.components[Kind.ENVIRONMENT].build()
         try:
@@ -103,6 +101,13 @@ class Episode:
 
     def close(self) -> None:
         self.env.close()
+
+
+def require_sections(cfg: PipelineConfig, what: str) -> None:
+    """A ConfigError naming the sections of Algorithm 1's stages that ``cfg`` lacks, if any."""
+    missing = [k.value for k in REQUIRED if k not in cfg.components]
+    if missing:
+        raise ConfigError(f"{cfg.source}: {what} needs sections: {', '.join(missing)}")
 
 
 def build_agent(cfg: PipelineConfig, robot: RobotSpec) -> SignageAgent:

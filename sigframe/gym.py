@@ -31,7 +31,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .config import PipelineConfig, load_config, resolve_config
-from .episode import REQUIRED, build_agent
+from .episode import build_agent, require_sections
 from .errors import ConfigError
 from .harness.scoring import recognition_is_right
 from .registry import Kind
@@ -62,9 +62,12 @@ class SimMallEnv(gymnasium.Env):
             self.cfg = resolve_config(config, source="gymnasium config")
         else:
             self.cfg = load_config(config, overrides)
-        missing = [k.value for k in REQUIRED if k not in self.cfg.components]
-        if missing:
-            raise ConfigError(f"{self.cfg.source}: the gymnasium environment needs sections: {', '.join(missing)}")
+        require_sections(self.cfg, "the gymnasium environment")
+        if self.cfg.components[Kind.ENVIRONMENT].info.name != "sim-mall":
+            raise ConfigError(
+                f"{self.cfg.source}: {ENV_ID} wraps the sim-mall environment, not "
+                f"{self.cfg.components[Kind.ENVIRONMENT].info.name!r}"
+            )
         self.reward_mode, self.render_mode = reward, render_mode
         self.sim = self.cfg.components[Kind.ENVIRONMENT].build()
         self.robot = self.sim.robot_spec()
@@ -73,10 +76,9 @@ class SimMallEnv(gymnasium.Env):
             raise ConfigError(f"reward={reward!r} needs an environment with ground truth; use reward='recognised'")
         self._truth = truth
         k = self.robot.intrinsics
-        lidar = getattr(self.sim.params, "lidar", None)
-        self.lidar_points = lidar.channels * lidar.azimuth_steps if lidar is not None else 65536
-        max_range = lidar.max_range_m if lidar is not None else 300.0
-        depth_max = getattr(getattr(self.sim.params, "camera", None), "depth_max_m", 100.0)
+        lidar, depth_max = self.sim.params.lidar, self.sim.params.camera.depth_max_m  # sizes of the spaces
+        self.lidar_points = lidar.channels * lidar.azimuth_steps
+        max_range = lidar.max_range_m
         self.observation_space = spaces.Dict(
             {
                 "rgb": spaces.Box(0, 255, (k.height, k.width, 3), np.uint8),
