@@ -5,9 +5,10 @@ applied to every venue config (``ours``, ``rrt-exploration:
 planner.name=rrt-exploration``, ``beta=3: planner.params.beta=3``), so the
 compared methods differ only in plugin names and params. Every trial is one
 episode in its own process (local pool or Ray), written to
-``OUT/trials/<method>/<venue>/start<k>/seed<s>/``. A trial whose
-``metrics.json`` exists is not run again (an interrupted sweep resumes); a
-trial that crashes leaves ``error.txt`` and the sweep goes on.
+``OUT/trials/<method>/<venue>/start<k>/seed<s>/``. A trial whose episode
+finished (its ``metrics.json`` is readable and not ``interrupted``) is not run
+again, so an interrupted sweep resumes; a trial that crashes leaves
+``error.txt`` and the sweep goes on.
 
 Outputs: ``results.json`` (every trial), ``table.md`` (the paper's layout:
 coverage "mean +/- std / N", time per sign "mean +/- std", and the time to the
@@ -50,6 +51,7 @@ class Trial:
     seed: int
     overrides: tuple[str, ...]
     out: Path
+    start_param: str | None = DEFAULT_START_PARAM
 
     @property
     def key(self) -> dict[str, Any]:
@@ -60,8 +62,6 @@ class Trial:
             "seed": self.seed,
             "out": str(self.out),
         }
-
-    start_param: str | None = DEFAULT_START_PARAM
 
     def episode_overrides(self) -> list[str]:
         start = [f"{self.start_param}={self.start}"] if self.start_param else []
