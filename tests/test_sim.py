@@ -456,6 +456,17 @@ def test_a_procedural_mall_too_small_for_its_shops_grows():
         env.close()
 
 
+def test_every_seed_of_the_paper_malls_builds_and_keeps_its_shops():
+    """Some seeds' wings leave too few shop units (scene2 seeds 5 and 18 did): the layout is spread, not refused."""
+    for source, least in (("scene1", 4 * 5), ("scene2", 45)):
+        for seed in range(20):
+            env = make_env({"source": source, "seed": seed})
+            try:
+                assert len(env.plan.shops) >= least, (source, seed)
+            finally:
+                env.close()
+
+
 @pytest.mark.parametrize("config", sorted((REPO / "examples" / "open-world").glob("*.yaml")), ids=lambda p: p.stem)
 def test_open_world_suite_configs_validate(config):
     from sigframe.config import load_config

@@ -396,6 +396,7 @@ def mall_from_anchors(
     loop_factor: float = 1.25,
     wings: float = 0.6,
     min_others_per_landmark: int = 4,
+    spread_tries: int = 4,
 ) -> FloorPlan:
     """A mall whose landmarks stand where ``anchors`` put them, among many other shops.
 
@@ -408,7 +409,10 @@ def mall_from_anchors(
     Each landmark takes the free unit whose front is nearest its anchor; every
     other unit is a shop off the venue map, named from the pool
     (:func:`~.names.offmap_names`: disjoint from the landmarks, hard negatives
-    included). At least ``min_others_per_landmark`` such shops per landmark.
+    included). At least ``min_others_per_landmark`` such shops per landmark: where
+    the wings a seed draws leave fewer units, the layout is spread about its centre
+    by 10% and drawn again, at most ``spread_tries`` times (a similarity, so the
+    venue map's drawing of it is as faithful as before).
     """
     from .names import offmap_names
 
@@ -416,10 +420,35 @@ def mall_from_anchors(
     n = len(anchors)
     if n != len(landmark_names) or n < 1:
         raise InputError(f"{name}: need one anchor per landmark (got {n} anchors, {len(landmark_names)} names)")
-    rng = np.random.default_rng([seed, 0x3A11])
-    corridors, median = _corridor_graph(anchors, loop_factor, lone_median=30.0)
-    pos = {i: anchors[i] for i in range(n)}
-    _add_wings(corridors, pos, rng, wings, median, corridor_width, corridor_width + unit_depth)
+    centre = anchors.mean(axis=0)
+    for attempt in range(spread_tries + 1):
+        rng = np.random.default_rng([seed, 0x3A11])
+        spread = anchors if attempt == 0 else centre + (anchors - centre) * 1.1**attempt
+        corridors, median = _corridor_graph(spread, loop_factor, lone_median=30.0)
+        pos = {i: spread[i] for i in range(n)}
+        _add_wings(corridors, pos, rng, wings, median, corridor_width, corridor_width + unit_depth)
+        layout = _shop_units(corridors, pos, spread, corridor_width, unit_width, unit_depth)
+        if layout is not None and len(layout[2]) >= min_others_per_landmark * n:
+            break
+    else:
+        units = 0 if layout is None else len(layout[3])
+        raise InputError(
+            f"{name}: the corridors hold {units} shop units even spread by 1.1^{spread_tries}, too few for "
+            f"{n} landmarks and {min_others_per_landmark} other shops each; spread the anchors or lower "
+            "min_others_per_landmark"
+        )
+    walk, landmark_unit, others, units = layout
+    names = offmap_names(list(landmark_names), len(others), rng)
+    shops = [(f"L{i:03d}", landmark_names[i], units[k]) for i, k in sorted(landmark_unit.items())]
+    shops += [(f"S{j:03d}", names[j], units[k]) for j, k in enumerate(others)]
+    walkable = _largest(walk.difference(shapely.union_all(units)).buffer(-0.2).buffer(0.2))
+    return _attach_shops(name, walkable, shops, None)
+
+
+def _shop_units(corridors: nx.Graph, pos: dict, anchors: np.ndarray, corridor_width, unit_width, unit_depth):
+    """The walkable corridors and atria, and their shop units: each landmark (anchors' order) takes the free unit
+    whose front is nearest its anchor, best-connected anchors first. None if some landmark gets no unit."""
+    n = len(anchors)
     half = corridor_width / 2.0
     pieces = [LineString([pos[u], pos[v]]).buffer(half, cap_style="square") for u, v in corridors.edges]
     for node, degree in corridors.degree:
@@ -434,17 +463,10 @@ def mall_from_anchors(
         if not free:
             break
         landmark_unit[int(i)] = min(free, key=lambda k: float(np.linalg.norm(mids[k] - anchors[i])))
+    if len(landmark_unit) < n:
+        return None
     others = [k for k in range(len(units)) if k not in landmark_unit.values()]
-    if len(landmark_unit) < n or len(others) < min_others_per_landmark * n:
-        raise InputError(
-            f"{name}: the corridors hold {len(units)} shop units, too few for {n} landmarks and "
-            f"{min_others_per_landmark} other shops each; spread the layout"
-        )
-    names = offmap_names(list(landmark_names), len(others), rng)
-    shops = [(f"L{i:03d}", landmark_names[i], units[k]) for i, k in sorted(landmark_unit.items())]
-    shops += [(f"S{j:03d}", names[j], units[k]) for j, k in enumerate(others)]
-    walkable = _largest(walk.difference(shapely.union_all(units)).buffer(-0.2).buffer(0.2))
-    return _attach_shops(name, walkable, shops, None)
+    return walk, landmark_unit, others, units
 
 
 def _add_wings(
