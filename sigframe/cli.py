@@ -404,22 +404,44 @@ def bench_grp() -> None:
     help="method configs (spotter, generator, recognizer); default: Table II's methods",
 )
 @click.option("--out", "out", required=True, type=click.Path(path_type=Path))
-@click.option("--shops", default=18, show_default=True, help="protocol: shops in the simulated mall")
+@click.option("--shops", default=18, show_default=True, help="protocol: shops on the map in the simulated mall")
+@click.option(
+    "--offmap-shops",
+    default=None,
+    type=click.IntRange(min=0),
+    help="protocol: shops off the map beside them (default: as many as --shops; 0: the closed set)",
+)
 @click.option("--views", default=5, show_default=True, help="protocol: views per shop")
 @click.option("--seed", default=0, show_default=True)
 def bench_recall_cmd(
-    dataset: Path | None, configs: tuple[Path, ...], out: Path, shops: int, views: int, seed: int
+    dataset: Path | None,
+    configs: tuple[Path, ...],
+    out: Path,
+    shops: int,
+    offmap_shops: int | None,
+    views: int,
+    seed: int,
 ) -> None:
-    """Recall@1/@2, prior-building time and frames/s of each recognizer (Table II)."""
+    """Recall@1/@2 over shops on the map, false accepts of shops off it, prior-building time and frames/s of each
+    recognizer (Table II, open set)."""
     from .harness.recall import method_configs, read_dataset, render_protocol_dataset, run_recall, write_report
 
-    source = str(dataset) if dataset else f"simulated: procedural mall, {shops} shops x {views} views, seed {seed}"
+    off = shops if offmap_shops is None else offmap_shops
+    source = (
+        str(dataset)
+        if dataset
+        else f"simulated: procedural mall, {shops} shops on the map + {off} off it x {views} views, seed {seed}"
+    )
     if dataset is None:
-        dataset = render_protocol_dataset(out / "dataset", shops=shops, views_per_shop=views, seed=seed)
+        dataset = render_protocol_dataset(
+            out / "dataset", shops=shops, views_per_shop=views, seed=seed, offmap_shops=off
+        )
     items, names = read_dataset(dataset)
     methods = method_configs(list(configs) or None)
     results = run_recall(items, names, methods)
-    write_report(results, {"source": source, "views": len(items), "names": len(names), "path": str(dataset)}, out)
+    on = sum(v.on_map for v in items)
+    info = {"source": source, "views": on, "offmap_views": len(items) - on, "names": len(names), "path": str(dataset)}
+    write_report(results, info, out)
     click.echo((out / "table.md").read_text(encoding="utf-8"), nl=False)
 
 

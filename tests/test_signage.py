@@ -262,6 +262,53 @@ def test_bench_recall_on_a_dataset_folder(tmp_path, cli):
     assert (tmp_path / "out" / "recall.png").exists()
 
 
+def test_bench_recall_open_set_accounting_on_a_hand_made_set(tmp_path, cli):
+    """Rows whose text is not in names.txt are shops off the map: recall is over the others, false_accept over
+    them. OCR + edit distance at gamma 0.8 reads these plain renders exactly, so the answer is known: every
+    landmark found; of the off-map shops only 'Circle X' (edit similarity 6/7 to 'Circle K') is accepted."""
+    from PIL import Image
+
+    from sigframe_plugins.generators import _plain_render
+
+    rows = []
+    texts = ["Briketenia", "CHIMAC", "Circle K", "Zarkon Tea", "CHIMAC Express", "Circle X"]
+    for k, name in enumerate(texts):
+        img = _plain_render(name, 48, fg=(250, 250, 250), bg=(30, 60, 90))
+        canvas = Image.new("RGB", (640, 480), (200, 200, 200))
+        canvas.paste(img, (60, 150))
+        canvas.save(tmp_path / f"v{k}.png")
+        rows.append([f"v{k}.png", name, 60, 150, 60 + img.size[0], 150 + img.size[1]])
+    with (tmp_path / "labels.csv").open("w", newline="") as fh:
+        csv.writer(fh).writerows([["file", "text", "x0", "y0", "x1", "y1"], *rows])
+    (tmp_path / "names.txt").write_text("Briketenia\nCHIMAC\nCircle K\n梨满園\n", encoding="utf-8")
+    cfg = tmp_path / "ocr.yaml"
+    cfg.write_text("spotter: {name: ppocr}\nrecognizer: {name: ocr-edit, params: {gamma_recall: 0.8}}\n")
+    res = cli("bench", "recall", "--dataset", tmp_path, "--config", cfg, "--out", tmp_path / "out")
+    assert res.exit_code == 0, res.output
+    r = json.loads((tmp_path / "out" / "results.json").read_text())["recognizers"]["ocr"]
+    assert (r["views"], r["offmap_views"]) == (3, 3)
+    assert r["recall@1"] == 1.0 and r["false_accept"] == pytest.approx(1 / 3) and r["gamma_recall"] == 0.8
+    assert "false accept" in (tmp_path / "out" / "table.md").read_text()
+    assert (tmp_path / "out" / "open_set.png").exists()
+
+
+def test_open_set_rates_and_operating_curve():
+    from sigframe.harness.recall import open_set_rates, operating_curve
+
+    views = [
+        {"on_map": True, "text": "A", "top": [("A", 0.9), ("B", 0.5)]},
+        {"on_map": True, "text": "B", "top": [("A", 0.7), ("B", 0.6)]},
+        {"on_map": False, "text": "X", "top": [("A", 0.8)]},
+        {"on_map": False, "text": "Y", "top": []},  # nothing detected: rejected
+    ]
+    r = open_set_rates(views, 0.65)
+    assert (r["recall@1"], r["recall@2"], r["false_accept"]) == (0.5, 0.5, 0.5)
+    curve = operating_curve(views)
+    assert curve[-1][1:] == (0.0, 0.0)  # above every score: nothing accepted
+    assert [c[2] for c in curve] == sorted((c[2] for c in curve), reverse=True)  # monotone in the threshold
+    assert (0.9, 0.5, 0.0) in curve
+
+
 def test_bench_recall_bad_dataset(tmp_path, cli):
     (tmp_path / "labels.csv").write_text("file,text\nmissing.png,A\n")
     from conftest import run_sigframe

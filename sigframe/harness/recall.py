@@ -2,14 +2,17 @@
 
 A dataset is a folder with ``labels.csv`` (``file,text[,x0,y0,x1,y1]``) and
 optionally ``names.txt`` / ``venue.json`` with the candidate names (default: the
-distinct texts). Without ``--dataset`` the paper's protocol is rendered in the
-simulated mall: N shops x 5 views spread over 2-12 m and 0-70 deg, with
-pedestrians (occlusion) and distractor text.
+distinct texts). Rows whose text is not a candidate are shops off the map (open
+set). Without ``--dataset`` the paper's protocol is rendered in the simulated
+mall: N shops on the map and N off it (names from the open-world pool, hard
+negatives of the map's names included) x 5 views spread over 2-12 m and
+0-70 deg, with pedestrians (occlusion) and distractor text.
 
-A view counts for recall@k when the ground-truth name is among the top k and
-its score is >= gamma_recall. With a box, the query is the detected region that
-overlaps it most (no overlapping region: a miss for every method); without, a
-name's score is its best over all regions of the image.
+A view of a shop on the map counts for recall@k when its name is among the top
+k and its score is >= gamma_recall. A view of a shop off the map is a false
+accept when its top match scores >= gamma_recall. With a box, the query is the
+detected region that overlaps it most (no overlapping region: a miss, or a
+correct rejection); without, a name's score is its best over all regions.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import math
 import platform
 import statistics
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +61,7 @@ class View:
     file: Path
     text: str
     box: tuple[float, float, float, float] | None
+    on_map: bool = True  # False: a shop whose name is not a candidate (open set)
 
 
 def read_dataset(folder: Path) -> tuple[list[View], list[str]]:
@@ -97,61 +101,101 @@ def read_dataset(folder: Path) -> tuple[list[View], list[str]]:
 
         names = VenueMap.read_json(folder / "venue.json").names
     names = names or list(dict.fromkeys(v.text for v in views))
-    unknown = sorted({v.text for v in views} - set(names))
-    if unknown:
-        raise InputError(f"{folder}: labels name texts that are not candidates: {', '.join(unknown)}")
+    candidates = set(names)
+    views = [replace(v, on_map=v.text in candidates) for v in views]
+    off = sorted({v.text for v in views if not v.on_map})
+    if off:
+        log.info(
+            "%s: %d rows show %d shops that are not candidates (off the map): %s",
+            folder,
+            sum(not v.on_map for v in views),
+            len(off),
+            ", ".join(off[:10]) + (" ..." if len(off) > 10 else ""),
+        )
+    if not any(v.on_map for v in views):
+        raise InputError(f"{folder}: no row shows a candidate name ({len(names)} candidates); nothing to recall")
     return views, names
 
 
 def render_protocol_dataset(
-    out: Path, shops: int = 18, views_per_shop: int = 5, seed: int = 0, environment: dict | None = None
+    out: Path,
+    shops: int = 18,
+    views_per_shop: int = 5,
+    seed: int = 0,
+    environment: dict | None = None,
+    offmap_shops: int | None = None,
 ) -> Path:
-    """The paper's protocol in the simulated mall, written as a dataset folder."""
-    from PIL import Image
+    """The paper's protocol in the simulated mall, written as a dataset folder.
 
-    spec = environment or {
-        "name": "sim-mall",
-        "params": {
-            "world": {"source": "procedural", "shops": shops, "seed": seed, "pedestrians": 10},
-            "venue_map": {"source": "generated"},
-        },
-    }
-    cfg = resolve_config({"environment": spec}, source="bench recall")
+    Default world: a procedural mall of ``shops`` shops on the map and ``offmap_shops`` (default as many) off it,
+    named from the open-world pool with hard negatives of the map's names. With ``environment``, its venue map's
+    names are the candidates and its other shops are off the map. ``names.txt`` lists the candidates."""
+
+    if environment is None:
+        from sigframe_plugins.environments.sim_mall.names import offmap_names, shop_names
+
+        rng_names = np.random.default_rng([seed, 0x0FF])
+        on_map = shop_names(rng_names, shops)
+        off_map = offmap_names(on_map, shops if offmap_shops is None else offmap_shops, rng_names)
+        environment = {
+            "name": "sim-mall",
+            "params": {
+                "world": {
+                    "source": "procedural",
+                    "shops": len(on_map) + len(off_map),
+                    "shop_names": on_map + off_map,
+                    "seed": seed,
+                    "pedestrians": 10,
+                },
+                "venue_map": {"source": "generated", "landmark_count": None},
+            },
+        }
+    else:
+        on_map = None
+    cfg = resolve_config({"environment": environment}, source="bench recall")
     env = cfg.component(Kind.ENVIRONMENT).build()
     rng = np.random.default_rng(seed)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     try:
         env.reset(seed)
+        candidates = on_map if on_map is not None else env.venue_map().names
         truth = require_truth(env, "the recall protocol").truth()
         main_signs = [s for s in truth.landmark_signs if s.id.startswith("sign_")] or truth.landmark_signs
         for sign in main_signs:
-            got = 0
-            for _ in range(60):
-                if got >= views_per_shop:
-                    break
-                dist = rng.uniform(2.0, 12.0)
-                angle = rng.uniform(0.0, 70.0) * rng.choice([-1, 1])
-                pose = sign.viewing_pose(dist, angle, yaw_offset=rng.normal(0, math.radians(8)))  # not always centred
-                try:
-                    obs = env.set_pose(pose)
-                except InputError:
-                    continue
-                box = _project_box(sign, obs)
-                if box is None:
-                    continue
-                name = f"{sign.shop_id}_{got}.png"
-                Image.fromarray(obs.rgb).save(out / name)
-                rows.append([name, sign.text, *[round(v, 1) for v in box], round(dist, 2), round(abs(angle), 1)])
-                got += 1
+            rows += _views_of(env, sign, views_per_shop, rng, out)
     finally:
         env.close()
     with (out / "labels.csv").open("w", encoding="utf-8", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["file", "text", "x0", "y0", "x1", "y1", "distance_m", "angle_deg"])
         w.writerows(rows)
-    (out / "names.txt").write_text("\n".join(s.name for s in truth.shops) + "\n", encoding="utf-8")
+    (out / "names.txt").write_text("\n".join(candidates) + "\n", encoding="utf-8")
     return out
+
+
+def _views_of(env, sign, count: int, rng: np.random.Generator, out: Path, tries: int = 60) -> list[list]:
+    """Up to ``count`` views of ``sign`` at 2-12 m and 0-70 deg, saved as images; their labels.csv rows."""
+    from PIL import Image
+
+    rows: list[list] = []
+    for _ in range(tries):
+        if len(rows) >= count:
+            break
+        dist = rng.uniform(2.0, 12.0)
+        angle = rng.uniform(0.0, 70.0) * rng.choice([-1, 1])
+        pose = sign.viewing_pose(dist, angle, yaw_offset=rng.normal(0, math.radians(8)))  # not always centred
+        try:
+            obs = env.set_pose(pose)
+        except InputError:
+            continue
+        box = _project_box(sign, obs)
+        if box is None:
+            continue
+        name = f"{sign.shop_id}_{len(rows)}.png"
+        Image.fromarray(obs.rgb).save(out / name)
+        rows.append([name, sign.text, *[round(v, 1) for v in box], round(dist, 2), round(abs(angle), 1)])
+    return rows
 
 
 def _project_box(sign, obs, min_inside: float = 0.6):
@@ -229,25 +273,24 @@ def run_recall(views: list[View], names: list[str], methods: dict[str, PipelineC
         t0 = time.perf_counter()
         recognizer.prepare(names, spotter, generator)
         prep = time.perf_counter() - t0
-        hits1 = hits2 = 0
-        rank_times = []
-        per_view = []
+        rank_times, per_view = [], []
         for v, regions in zip(views, spotted[key]):
             t0 = time.perf_counter()
             ranked = _rank_view(recognizer, regions, v.box)
             rank_times.append(time.perf_counter() - t0)
-            ok = [m.name == v.text and m.score >= recognizer.params.gamma_recall for m in ranked[:2]]
-            hits1 += bool(ok[:1] and ok[0])
-            hits2 += any(ok)
             per_view.append(
-                {"file": v.file.name, "text": v.text, "top": [(m.name, round(m.score, 4)) for m in ranked[:2]]}
+                {
+                    "file": v.file.name,
+                    "text": v.text,
+                    "on_map": v.on_map,
+                    "top": [(m.name, round(m.score, 4)) for m in ranked[:2]],
+                }
             )
-        n = len(views)
+        gamma = recognizer.params.gamma_recall
         frame_s = statistics.median(s + r for s, r in zip(spot_times[key], rank_times))
         results[label] = {
-            "recall@1": hits1 / n,
-            "recall@2": hits2 / n,
-            "views": n,
+            **open_set_rates(per_view, gamma),
+            "gamma_recall": gamma,
             "prior_build_s": round(prep, 3),
             "fps": round(1.0 / frame_s, 2) if frame_s > 0 else None,
             "spot_ms_median": round(1000 * statistics.median(spot_times[key]), 1),
@@ -257,6 +300,30 @@ def run_recall(views: list[View], names: list[str], methods: dict[str, PipelineC
             "per_view": per_view,
         }
     return results
+
+
+def open_set_rates(per_view: list[dict], threshold: float) -> dict[str, Any]:
+    """recall@1/@2 over the views of shops on the map, false_accept over the views of shops off it, at
+    ``threshold``: a view's match counts only if it scores at least that (None: no view of that kind)."""
+    on = [v for v in per_view if v["on_map"]]
+    off = [v for v in per_view if not v["on_map"]]
+
+    def hit(v, k):
+        return any(name == v["text"] and score >= threshold for name, score in v["top"][:k])
+
+    return {
+        "recall@1": sum(hit(v, 1) for v in on) / len(on) if on else None,
+        "recall@2": sum(hit(v, 2) for v in on) / len(on) if on else None,
+        "false_accept": sum(bool(v["top"]) and v["top"][0][1] >= threshold for v in off) / len(off) if off else None,
+        "views": len(on),
+        "offmap_views": len(off),
+    }
+
+
+def operating_curve(per_view: list[dict]) -> list[tuple[float, float, float]]:
+    """(threshold, recall@1, false_accept) at every top score that occurs: the precision-recall trade-off."""
+    scores = sorted({v["top"][0][1] for v in per_view if v["top"]} | {float("inf")})
+    return [(t, r["recall@1"], r["false_accept"]) for t in scores for r in [open_set_rates(per_view, t)]]
 
 
 def _rank_view(recognizer, regions: list[TextRegion], box):
@@ -280,8 +347,6 @@ def write_report(results: dict[str, Any], dataset: dict[str, Any], out: Path) ->
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     out.mkdir(parents=True, exist_ok=True)
     doc = {
         "recognizers": {k: {kk: vv for kk, vv in v.items() if kk != "per_view"} for k, v in results.items()},
@@ -296,27 +361,67 @@ def write_report(results: dict[str, Any], dataset: dict[str, Any], out: Path) ->
     (out / "per_view.json").write_text(
         json.dumps({k: v["per_view"] for k, v in results.items()}, ensure_ascii=False, indent=1), encoding="utf-8"
     )
+    open_set = any(r["offmap_views"] for r in results.values())
+    head = f"{dataset['views']} views of shops on the map"
+    if open_set:
+        head += f", {dataset['offmap_views']} of shops off it"
     lines = [
-        f"Recall rates of signage recognition ({dataset['views']} views, {dataset['names']} candidate names; {dataset['source']})",
+        f"Recall rates of signage recognition ({head}, {dataset['names']} candidate names; {dataset['source']})",
         "",
-        "| Methods | Recall@1 | Recall@2 | prior build (s) | frames/s (spot + rank, 640x480) |",
-        "|---|---|---|---|---|",
+        "| Methods | Recall@1 | Recall@2 | false accept (off-map views) | gamma_recall | prior build (s) "
+        "| frames/s (spot + rank, 640x480) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for label, r in results.items():
+        fa = "-" if r["false_accept"] is None else f"{100 * r['false_accept']:.1f}%"
         lines.append(
-            f"| {label} | {100 * r['recall@1']:.1f}% | {100 * r['recall@2']:.1f}% | {r['prior_build_s']:.1f} | {r['fps']} |"
+            f"| {label} | {_percent(r['recall@1'])} | {_percent(r['recall@2'])} | {fa} | {r['gamma_recall']:g} "
+            f"| {r['prior_build_s']:.1f} | {r['fps']} |"
         )
     (out / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    _plot_recall(results, dataset, out / "recall.png")
+    if open_set:
+        _plot_operating_curves(results, dataset, out / "open_set.png")
+
+
+def _percent(x: float | None) -> str:
+    return "-" if x is None else f"{100 * x:.1f}%"
+
+
+def _plot_recall(results: dict[str, Any], dataset: dict[str, Any], path: Path) -> None:
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(8, 3.5), dpi=110)
     labels = list(results)
     x = np.arange(len(labels))
-    ax.bar(x - 0.2, [results[k]["recall@1"] for k in labels], 0.4, label="recall@1")
-    ax.bar(x + 0.2, [results[k]["recall@2"] for k in labels], 0.4, label="recall@2")
+    ax.bar(x - 0.2, [results[k]["recall@1"] or 0.0 for k in labels], 0.4, label="recall@1")
+    ax.bar(x + 0.2, [results[k]["recall@2"] or 0.0 for k in labels], 0.4, label="recall@2")
     ax.set_xticks(x, labels, rotation=15, ha="right", fontsize=8)
     ax.set_ylim(0, 1)
     ax.set_ylabel("recall")
     ax.set_title(f"Signage recognition recall ({dataset['source']})", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out / "recall.png")
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _plot_operating_curves(results: dict[str, Any], dataset: dict[str, Any], path: Path) -> None:
+    """Recall@1 against false accepts as the threshold moves, one curve per recognizer; a dot at its gamma."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
+    for label, r in results.items():
+        curve = operating_curve(r["per_view"])
+        (line,) = ax.step([c[2] for c in curve], [c[1] for c in curve], where="post", label=label)
+        ax.plot([r["false_accept"]], [r["recall@1"]], "o", color=line.get_color())
+    ax.set_xlabel("false accept (share of off-map views accepted as a landmark)")
+    ax.set_ylabel("recall@1 (views of shops on the map)")
+    ax.set_xlim(-0.02, 1.02)
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.set_title(f"Open-set operating curves; dots: each recognizer's gamma_recall\n{dataset['source']}", fontsize=8)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path)
     plt.close(fig)

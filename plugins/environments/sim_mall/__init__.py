@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import ClassVar, Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from sigframe import hookimpl
 from sigframe.components import Environment
@@ -45,6 +45,9 @@ class WorldParams(Params):
     osm_path: Path | None = Field(None, description="OSM indoor GeoJSON (source=osm)")
     osm_level: str = Field("0", description="OSM level (source=osm)")
     shops: int = Field(16, ge=1, le=500, description="number of shops (source=procedural)")
+    shop_names: list[str] | None = Field(
+        None, description="the shops' names, as many as `shops` (source=procedural; default: seeded generated names)"
+    )
     seed: int = Field(0, ge=0, le=2**32 - 1, description="seed of the world: layout, sign styles, pedestrians")
     sign_images: Path | None = Field(
         None, description="folder of sign images named after shops (or with a names.csv file,name)"
@@ -56,6 +59,16 @@ class WorldParams(Params):
     @classmethod
     def _level_text(cls, v):
         return str(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
+
+    @model_validator(mode="after")
+    def _names_fit_the_shops(self):
+        if self.shop_names is not None:
+            names = [" ".join(n.split()) for n in self.shop_names]
+            if len(names) != self.shops:
+                raise ValueError(f"shop_names has {len(names)} names for shops={self.shops}")
+            if not all(names) or len(set(names)) != len(names):
+                raise ValueError("shop_names must be distinct and not blank")
+        return self
 
 
 class CameraParams(Params):
@@ -157,7 +170,7 @@ class SimMall(Environment):
 
             return floorplan_from_osm(read_indoor_level(w.osm_path, w.osm_level))
         if w.source == "procedural":
-            return procedural_floorplan(w.seed, w.shops)
+            return procedural_floorplan(w.seed, w.shops, names=w.shop_names)
         paper = self._paper_venue
         rng = np.random.default_rng(w.seed)
         px = np.array([lm.position for lm in paper.landmarks])

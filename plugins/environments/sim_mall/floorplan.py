@@ -312,14 +312,18 @@ def procedural_floorplan(
     loop_probability: float = 0.25,
     atrium_probability: float = 0.5,
     min_cells: int = 2,
+    names: Sequence[str] | None = None,
 ) -> FloorPlan:
     """A seeded random mall: corridors on a grid (a random spanning tree plus loops),
     square atria at junctions with pillars, and shop units lining both corridor sides.
-    ``n_shops`` units get names and signs; the rest stay closed (blank fronts).
+    ``n_shops`` units get names and signs (``names``, else seeded generated ones);
+    the rest stay closed (blank fronts).
     A grid too small for them once overlaps are cut is grown by one cell, same seed.
     """
     if n_shops < 1:
         raise InputError(f"procedural mall needs at least 1 shop, got {n_shops}")
+    if names is not None and len(names) != n_shops:
+        raise InputError(f"procedural mall {seed}: {len(names)} shop names given for {n_shops} shops")
     rng = np.random.default_rng(seed)
     per_edge = 2 * max(1, int((grid_spacing_m - corridor_width) // shop_width))
     cells = min_cells
@@ -367,10 +371,12 @@ def procedural_floorplan(
             loop_probability,
             atrium_probability,
             min_cells=cells + 1,
+            names=names,
         )
     from .names import shop_names
 
-    names = shop_names(rng, n_shops)
+    generated = shop_names(rng, n_shops)  # drawn either way: the same seed, the same layout
+    names = list(names) if names is not None else generated
     chosen = sorted(rng.choice(len(units), size=n_shops, replace=False))
     shops = [(f"S{k:03d}", names[k], units[i]) for k, i in enumerate(chosen)]
     walkable = _largest(corridors.difference(shapely.union_all(units)))
