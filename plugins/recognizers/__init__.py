@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import unicodedata
 from collections.abc import Collection, Sequence
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -14,7 +15,17 @@ from rapidfuzz.distance import Levenshtein
 from sigframe import hookimpl
 from sigframe.components import Generator, Recognizer, Spotter
 from sigframe.errors import InputError
+from sigframe.registry import content_digest
 from sigframe.signage import Match, PriorPool, TextEvidence, restrict, top_k
+
+from .open_set import (
+    BACKGROUND_FILE,
+    Calibration,
+    background_names,
+    cached_calibration,
+    fit_calibration,
+    read_names_file,
+)
 
 log = logging.getLogger(__name__)
 
@@ -28,6 +39,13 @@ class RetrievalRecognizer(Recognizer):
     sequence features (``visual``, the paper's), its soft bag of characters
     (``chars``), or their mean (``visual+chars``); ``string_weight`` blends in
     the normalised edit similarity of the spotter's reading (beyond the paper).
+
+    Open set (beyond the paper; :mod:`.open_set`): ``background`` names of a
+    fixed multilingual list get priors too and compete with the map's names; a
+    map name that loses to one of them is not a match. ``calibrated`` turns the
+    score into a probability (logistic in s, its margin over the best competitor
+    and the reading's edit similarity, fitted on the generator's renders of
+    background names), so ``gamma_recall`` is a probability threshold.
     """
 
     name: ClassVar[str] = "retrieval"
@@ -36,24 +54,87 @@ class RetrievalRecognizer(Recognizer):
         evidence: str = Field("visual", pattern="^(visual|chars|visual\\+chars)$")
         string_weight: float = Field(0.0, ge=0, le=1, description="weight of edit similarity to the OCR string")
         use_cache: bool = Field(True, description="cache prior features on disk")
+        background: int = Field(
+            0,
+            ge=0,
+            le=5000,
+            description="open set: this many names of the background list compete with the map's names "
+            "(0: the closed set of the paper)",
+        )
+        background_names: Path | None = Field(
+            None, description="the background list, one name a line (default: the shipped multilingual list)"
+        )
+        calibrated: bool = Field(
+            False,
+            description="score = calibrated probability that the sign shows the name (gamma_recall is then a "
+            "probability); fitted once per spotter, generator and background on generated renders, cached",
+        )
 
     pool: PriorPool | None = None
+    background_pool: PriorPool | None = None
+    calibration: Calibration | None = None
 
     def prepare(self, names: Sequence[str], spotter: Spotter | None, generator: Generator | None) -> None:
         if spotter is None or generator is None:
             raise InputError("retrieval recognizer needs a spotter and a generator section in the config")
-        self.pool = PriorPool.build(names, spotter, generator, use_cache=self.params.use_cache)
+        p = self.params
+        self.pool = PriorPool.build(names, spotter, generator, use_cache=p.use_cache)
         missing = [n for n in names if n not in self.pool.entries]
         if missing:
             log.warning("names without priors (never recognised): %s", ", ".join(missing))
+        path = p.background_names or BACKGROUND_FILE
+        self.background_pool = None
+        if p.background:
+            self.background_pool = self._pool(background_names(path, p.background, names), spotter, generator)
+        if p.calibrated:
+            self.calibration = cached_calibration(
+                [
+                    spotter.fingerprint(),
+                    generator.fingerprint(),
+                    repr(p.evidence),
+                    repr(p.string_weight),
+                    str(p.background),
+                    content_digest(path),
+                ],
+                lambda: fit_calibration(
+                    lambda on, bg: (
+                        _Scorer(self._pool(on, spotter, generator), self._pool(bg, spotter, generator), p).features
+                    ),
+                    lambda img: _main_evidence(spotter, img),
+                    generator.generate,
+                    read_names_file(path),
+                    p.background,
+                ),
+            )
+
+    def _pool(self, names: Sequence[str], spotter: Spotter, generator: Generator) -> PriorPool | None:
+        return PriorPool.build(names, spotter, generator, use_cache=self.params.use_cache) if names else None
 
     def rank(self, evidence: TextEvidence, candidates: Collection[str] | None = None) -> list[Match]:
         if self.pool is None:
             raise RuntimeError("call prepare() before rank()")
+        names = restrict(self.pool.names, candidates)
+        scorer = _Scorer(self.pool, self.background_pool, self.params)
+        if self.background_pool is None and self.calibration is None:
+            raw = scorer.scores(self.pool, evidence)
+            return top_k({n: raw[n] for n in names}, len(names))
+        features = scorer.features(evidence)
+        if self.calibration is not None:
+            return top_k({n: self.calibration.probability(*features[n]) for n in names}, len(names))
+        beaten = scorer.best_background(evidence)
+        return top_k({n: features[n][0] for n in names if features[n][0] > beaten}, len(names))
+
+
+class _Scorer:
+    """Raw retrieval scores of a map pool and a background pool, and the calibration's features."""
+
+    def __init__(self, pool: PriorPool, background: PriorPool | None, params: RetrievalRecognizer.Params) -> None:
+        self.pool, self.background, self.params = pool, background, params
+
+    def scores(self, pool: PriorPool, evidence: TextEvidence) -> dict[str, float]:
         p = self.params
-        scores = {}
-        for name in restrict(self.pool.names, candidates):
-            entry = self.pool.entries[name]
+        out = {}
+        for name, entry in pool.entries.items():
             visual = float(np.max(entry.features @ evidence.feature))
             if p.evidence == "visual" or evidence.char_probs is None:
                 s = visual
@@ -62,8 +143,28 @@ class RetrievalRecognizer(Recognizer):
                 s = chars if p.evidence == "chars" else 0.5 * (visual + chars)
             if p.string_weight > 0:
                 s = (1 - p.string_weight) * s + p.string_weight * _string_similarity(evidence, name)
-            scores[name] = s
-        return top_k(scores, len(scores))
+            out[name] = s
+        return out
+
+    def best_background(self, evidence: TextEvidence) -> float:
+        return max(self.scores(self.background, evidence).values()) if self.background else -1.0
+
+    def features(self, evidence: TextEvidence) -> dict[str, tuple[float, float, float]]:
+        """Per map name: (s, s - the best other map or background name, edit similarity of the reading)."""
+        raw = self.scores(self.pool, evidence)
+        best = max(raw, key=raw.get)
+        runner_up = max((s for n, s in raw.items() if n != best), default=-1.0)
+        background = self.best_background(evidence)
+        return {
+            name: (s, s - max(runner_up if name == best else raw[best], background), _string_similarity(evidence, name))
+            for name, s in raw.items()
+        }
+
+
+def _main_evidence(spotter: Spotter, img: np.ndarray) -> TextEvidence | None:
+    """The evidence of an image's largest text region (a calibration query), None if it has none."""
+    regions = spotter.spot(np.ascontiguousarray(img))
+    return TextEvidence.of(max(regions, key=lambda r: r.area)) if regions else None
 
 
 def _normalise(text: str) -> str:

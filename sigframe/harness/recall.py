@@ -11,8 +11,8 @@ negatives of the map's names included) x 5 views spread over 2-12 m and
 A view of a shop on the map counts for recall@k when its name is among the top
 k and its score is >= gamma_recall. A view of a shop off the map is a false
 accept when its top match scores >= gamma_recall. With a box, the query is the
-detected region that overlaps it most (no overlapping region: a miss, or a
-correct rejection); without, a name's score is its best over all regions.
+largest detected region lying mostly on it (none: a miss, or a correct
+rejection); without, a name's score is its best over all regions.
 """
 
 from __future__ import annotations
@@ -52,6 +52,13 @@ DEFAULT_METHODS: dict[str, dict[str, Any]] = {
     "SynthRR + chars + string": {
         "generator": {"name": "synth"},
         "recognizer": {"name": "retrieval", "params": {"evidence": "visual+chars", "string_weight": 0.3}},
+    },
+    "SynthRR + chars + string, calibrated (open set)": {
+        "generator": {"name": "synth"},
+        "recognizer": {
+            "name": "retrieval",
+            "params": {"evidence": "visual+chars", "string_weight": 0.3, "calibrated": True, "gamma_recall": 0.5},
+        },
     },
 }
 
@@ -330,10 +337,11 @@ def _rank_view(recognizer, regions: list[TextRegion], box):
     if not regions:
         return []
     if box is not None:
-        best = max(regions, key=lambda r: _overlap(r, box))
-        if _overlap(best, box) <= 0.3:
+        on_sign = [r for r in regions if _overlap(r, box) > 0.3]
+        if not on_sign:
             return []  # the sign was not detected
-        return recognizer.rank(TextEvidence.of(best))
+        # the sign's name is its largest text (a sub-line such as "SINCE 1998" is smaller)
+        return recognizer.rank(TextEvidence.of(max(on_sign, key=lambda r: r.area)))
     scores: dict[str, float] = {}
     for r in regions:
         for m in recognizer.rank(TextEvidence.of(r)):

@@ -1,0 +1,200 @@
+"""Open-set recognition for retrieval recognizers (beyond the paper, which assumes every sign seen is on the map).
+
+- :func:`background_names`: names from a fixed multilingual list (``data/background_names.txt``, never a
+  world's names) whose priors compete with the venue map's names: a sign of a shop off the map tends to
+  look more like one of many unrelated shop names than like the few landmarks.
+- :class:`Calibration`: the recognition score as a probability that the sign shows the name, a logistic
+  function of the raw score s, the margin of s over the best competitor (every other map name and the
+  background) and the edit similarity of the spotter's reading; monotone in each (non-negative weights).
+  It is fitted on renders the recognizer's own generator makes of names from the background list
+  (:func:`fit_calibration`: names on a pretend map, names off it, hard negatives of the pretend map's
+  names), never on a benchmark or a venue, so one ``gamma_recall`` means the same everywhere.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from rapidfuzz.distance import Levenshtein
+
+from sigframe.errors import InputError
+from sigframe.signage import TextEvidence
+
+log = logging.getLogger(__name__)
+
+BACKGROUND_FILE = Path(__file__).parent / "data" / "background_names.txt"
+FIT_VERSION = 2  # bump when the fitting data or features change: cached fits are keyed by it
+
+
+def fold(text: str) -> str:
+    return "".join(text.split()).casefold()
+
+
+def read_names_file(path: Path) -> list[str]:
+    """One name a line; blank lines and lines starting with '#' are skipped."""
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"{path}: cannot read the background names ({e})") from None
+    names = [" ".join(line.split()) for line in lines if line.strip() and not line.lstrip().startswith("#")]
+    if not names:
+        raise InputError(f"{path}: no background names in it (one name a line, '#' starts a comment)")
+    return list(dict.fromkeys(names))
+
+
+def background_names(path: Path, count: int, exclude: Sequence[str], seed: int = 0) -> list[str]:
+    """``count`` names of the list at ``path`` (seeded order), none equal or close to a name of ``exclude``:
+    a background name that reads almost like a landmark (edit similarity >= 0.8) would reject its true views."""
+    taken = [fold(n) for n in exclude]
+    pool = [n for n in read_names_file(path) if all(Levenshtein.normalized_similarity(fold(n), t) < 0.8 for t in taken)]
+    order = np.random.default_rng([seed, 0xB6]).permutation(len(pool))
+    return [pool[i] for i in order[:count]]
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """p(name | evidence) = sigmoid(w0 + w1 s + w2 (s - best competitor) + w3 edit similarity)."""
+
+    weights: tuple[float, float, float, float]
+    samples: int = 0
+
+    def probability(self, score: float, margin: float, string: float) -> float:
+        w0, w1, w2, w3 = self.weights
+        return float(1.0 / (1.0 + np.exp(-(w0 + w1 * score + w2 * margin + w3 * string))))
+
+    def to_json(self) -> dict:
+        return {"weights": list(self.weights), "samples": self.samples, "version": FIT_VERSION}
+
+    @classmethod
+    def from_json(cls, doc: dict, where: str) -> Calibration:
+        w = doc.get("weights")
+        if doc.get("version") != FIT_VERSION or not isinstance(w, list) or len(w) != 4:
+            raise ValueError(f"{where}: not a calibration of version {FIT_VERSION}")
+        if not all(np.isfinite(w)) or min(w[1:]) < 0:
+            raise ValueError(f"{where}: weights {w} are not finite and non-negative")
+        return cls(tuple(float(x) for x in w), int(doc.get("samples", 0)))
+
+
+def camera_like(img: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A prior-style render as a robot's camera sees a sign: seen askew (perspective up to about 65 deg),
+    small (text 14-48 px high), blurred, noisy and JPEG-compressed, on a margin of its own ground."""
+    import cv2
+
+    h, w = img.shape[:2]
+    squeeze = rng.uniform(0.0, 0.55)  # the far edge shrinks as the view turns away from head-on
+    tilt = rng.uniform(-0.08, 0.08) * h
+    src = np.float32([[0, 0], [w, 0], [w, h], [0, h]])
+    far = h * squeeze / 2
+    dst = np.float32([[0, tilt], [w * (1 - squeeze / 2), far], [w * (1 - squeeze / 2), h - far], [0, h + tilt]])
+    if rng.random() < 0.5:  # the other side is the far one
+        dst[:, 0] = w * (1 - squeeze / 2) - dst[:, 0]
+        dst = dst[[1, 0, 3, 2]]
+    border = tuple(int(c) for c in np.median(img.reshape(-1, img.shape[-1]), axis=0))
+    warped = cv2.warpPerspective(
+        img, cv2.getPerspectiveTransform(src, dst), (w, int(h + abs(tilt))), borderValue=border
+    )
+    scale = rng.uniform(14, 48) / h
+    small = cv2.resize(warped, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    sigma = rng.uniform(0.0, 1.2)
+    if sigma > 0.3:
+        small = cv2.GaussianBlur(small, (0, 0), sigma)
+    noisy = np.clip(small + rng.normal(0, rng.uniform(2, 9), small.shape), 0, 255).astype(np.uint8)
+    ok, jpeg = cv2.imencode(".jpg", noisy, [cv2.IMWRITE_JPEG_QUALITY, int(rng.integers(40, 90))])
+    query = cv2.imdecode(jpeg, cv2.IMREAD_UNCHANGED) if ok else noisy
+    pad = max(8, query.shape[0] // 2)
+    return cv2.copyMakeBorder(query, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=border)
+
+
+def hard_negative(name: str, rng: np.random.Generator, words: Sequence[str]) -> str:
+    """A name a recognizer can mistake for ``name``: the same chain with another word, or one character changed."""
+    if any(ord(ch) > 0x2E80 for ch in name):
+        chars = list(name)
+        chars[int(rng.integers(len(chars)))] = str(rng.choice(list("記軒坊堂居閣館屋園行號莊")))
+        return "".join(chars) if rng.random() < 0.5 else name + str(rng.choice(["小館", "分店", "快餐", "二號"]))
+    return f"{name} {rng.choice(words)}"
+
+
+def fit_calibration(
+    make_scorer: Callable[[list[str], list[str]], Callable[[TextEvidence], dict[str, tuple[float, float, float]]]],
+    describe: Callable[[np.ndarray], TextEvidence | None],
+    render: Callable[[str], list[np.ndarray]],
+    names: Sequence[str],
+    background_count: int,
+    seed: int = 0,
+    map_size: int = 24,
+    queries_per_name: int = 4,
+) -> Calibration:
+    """Fit the calibration on generated data: ``map_size`` of ``names`` on a pretend map, as many off it (half
+    of them hard negatives of the map's names), ``background_count`` of the rest as the background; each
+    query is a generator render (``render``) made camera-like and spotted (``describe``);
+    ``make_scorer(map_names, background)(evidence)`` gives each map name's (s, margin, edit similarity).
+    One sample per query, its best match: positive when that is the query's own name, negative otherwise (an
+    off-map query's best match is always wrong). Log-loss, classes weighted equally, the weights of s, margin
+    and similarity kept >= 0 (monotone)."""
+    from scipy.optimize import minimize
+
+    rng = np.random.default_rng([seed, 0xCA1])
+    order = [names[i] for i in rng.permutation(len(names))]
+    if len(order) < 2 * map_size + 1:
+        raise InputError(f"calibration needs more than {2 * map_size} background names, the list has {len(order)}")
+    on_map, others, rest = order[:map_size], order[map_size : 2 * map_size], order[2 * map_size :]
+    words = [w for n in rest for w in n.split() if w.isascii() and len(w) > 2] or ["Express"]
+    off_map = others[: map_size // 2] + [hard_negative(n, rng, words) for n in on_map[: map_size - map_size // 2]]
+    taken = [fold(n) for n in on_map + off_map]
+    background = [n for n in rest if all(Levenshtein.normalized_similarity(fold(n), t) < 0.8 for t in taken)]
+    scorer = make_scorer(on_map, background[:background_count])
+    X, y = [], []
+    for name in on_map + off_map:
+        images = render(name)
+        for k in range(queries_per_name if images else 0):
+            evidence = describe(camera_like(images[k % len(images)], rng))
+            if evidence is None:
+                continue
+            features = scorer(evidence)
+            top = max(features, key=lambda n: features[n][0])  # the decision is about the best match only
+            X.append(features[top])
+            y.append(float(top == name))
+    X, y = np.asarray(X, float).reshape(-1, 3), np.asarray(y, float)
+    if y.sum() < 5 or (1 - y).sum() < 5:
+        raise InputError(
+            f"calibration: too few generated queries of each kind ({int(y.sum())} right best matches, "
+            f"{int((1 - y).sum())} wrong): the spotter found no text in the others"
+        )
+    weight = np.where(y > 0, 0.5 / y.sum(), 0.5 / (1 - y).sum())
+    A = np.hstack([np.ones((len(X), 1)), X])
+
+    def loss(w):
+        p = 1.0 / (1.0 + np.exp(-(A @ w)))
+        nll = -np.sum(weight * (y * np.log(p + 1e-12) + (1 - y) * np.log(1 - p + 1e-12)))
+        grad = A.T @ (weight * (p - y))
+        return nll + 1e-4 * w[1:] @ w[1:], grad + np.r_[0.0, 2e-4 * w[1:]]
+
+    res = minimize(loss, np.zeros(4), jac=True, method="L-BFGS-B", bounds=[(None, None)] + [(0, None)] * 3)
+    log.info("recognition calibration fitted on %d pairs (%d true): weights %s", len(y), int(y.sum()), res.x)
+    return Calibration(tuple(float(v) for v in res.x), len(y))
+
+
+def cached_calibration(key_parts: Sequence[str], fit: Callable[[], Calibration]) -> Calibration:
+    """The fit for these inputs from the cache, else fitted and stored."""
+    from sigframe.cache import cache_dir, cached_file
+
+    key = hashlib.sha256("|".join([*key_parts, str(FIT_VERSION)]).encode()).hexdigest()[:32]
+    path = cache_dir() / "calibration" / f"{key}.json"
+    made: list[Calibration] = []
+
+    def build(tmp: Path) -> None:
+        made.append(fit())
+        tmp.write_text(json.dumps(made[0].to_json()), encoding="utf-8")
+
+    def validate(p: Path) -> None:
+        Calibration.from_json(json.loads(p.read_text(encoding="utf-8")), str(p))
+
+    cached_file(path, build, validate, "recognition calibration")
+    return made[0] if made else Calibration.from_json(json.loads(path.read_text(encoding="utf-8")), str(path))

@@ -1,0 +1,144 @@
+"""Open-set recognition: background names, the calibrated score, rejection of shops that are not on the map."""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from sigframe import default_registry
+from sigframe.errors import InputError
+from sigframe.signage import TextEvidence
+from sigframe_plugins.recognizers.open_set import (
+    BACKGROUND_FILE,
+    Calibration,
+    background_names,
+    camera_like,
+    fit_calibration,
+    fold,
+    read_names_file,
+)
+
+REG = default_registry()
+
+
+def test_the_background_list_is_multilingual_and_never_a_simulated_worlds_name():
+    from sigframe_plugins.environments.sim_mall.names import name_pool
+
+    names = read_names_file(BACKGROUND_FILE)
+    assert len(names) >= 300
+    assert any(any(ord(c) > 0x2E80 for c in n) for n in names) and any(n.isascii() for n in names)
+    pool = name_pool()
+    world = {fold(n) for n in pool["cjk"] + pool["latin"]}
+    assert not world & {fold(n) for n in names}
+
+
+def test_background_names_leave_out_names_close_to_the_map():
+    picked = background_names(BACKGROUND_FILE, 10_000, exclude=["Amber Books", "金福書局"])
+    assert "Amber Books" not in picked and "Amber Book" not in picked and "金福書局" not in picked
+    assert background_names(BACKGROUND_FILE, 5, [], seed=1) == background_names(BACKGROUND_FILE, 5, [], seed=1)
+
+
+def test_a_background_list_file_that_is_empty_or_unreadable_is_refused(tmp_path):
+    (tmp_path / "bg.txt").write_text("# only a comment\n\n", encoding="utf-8")
+    with pytest.raises(InputError, match="no background names"):
+        read_names_file(tmp_path / "bg.txt")
+    with pytest.raises(InputError, match="cannot read"):
+        read_names_file(tmp_path / "missing.txt")
+
+
+def test_calibration_is_fitted_on_generated_names_only_and_is_monotone():
+    """A fake spotter whose evidence is the name itself: the fit sees only names of the list it is given (and
+    hard negatives made from them), and the probability rises with the score, the margin and the similarity."""
+    listed = [f"Name {k}" for k in range(80)]
+    rendered: list[str] = []
+
+    def render(name):
+        rendered.append(name)
+        return [np.full((20, 60, 3), len(rendered) % 255, np.uint8)]
+
+    queue: list[str] = []
+
+    def describe(img):
+        return TextEvidence(np.zeros(2), None, ((queue[-1], 1.0),))
+
+    def make_scorer(on_map, background):
+        assert not set(on_map) & set(background)
+
+        def features(evidence):
+            query = evidence.texts[0][0]
+            rng = np.random.default_rng(zlib.crc32(query.encode()))
+            out = {}
+            for n in on_map:  # the right name scores high, a hard negative (its chain) fairly high, others low
+                s = 0.9 if n == query else 0.7 if query.startswith(n) else rng.uniform(0.1, 0.6)
+                out[n] = (s, s - 0.5, 1.0 if n == query else 0.4)
+            return out
+
+        return features
+
+    def render_and_remember(name):
+        queue.append(name)
+        return render(name)
+
+    cal = fit_calibration(make_scorer, describe, render_and_remember, listed, background_count=10)
+    made = {n for n in rendered if n not in listed}
+    assert all(any(n.startswith(m) for m in listed) or any(ord(c) > 0x2E80 for c in n) for n in made)
+    assert min(cal.weights[1:]) >= 0 and cal.samples > 0
+    grid = np.linspace(0, 1, 11)
+    for i in range(3):
+        probs = [cal.probability(*[g if j == i else 0.5 for j in range(3)]) for g in grid]
+        assert probs == sorted(probs)
+    assert cal.probability(0.9, 0.4, 1.0) > 0.5 > cal.probability(0.7, 0.2, 0.4)
+
+
+def test_a_cached_calibration_with_negative_weights_is_refused():
+    with pytest.raises(ValueError, match="non-negative"):
+        Calibration.from_json({"weights": [0.0, -1.0, 1.0, 1.0], "version": 2}, "x.json")
+
+
+def test_camera_like_queries_are_small_and_keep_colour():
+    img = np.full((64, 300, 3), 200, np.uint8)
+    img[20:44, 20:280] = 20
+    q = camera_like(img, np.random.default_rng(0))
+    assert q.ndim == 3 and q.shape[2] == 3 and q.shape[0] < 64 * 2
+
+
+def _sign(text: str) -> np.ndarray:
+    from sigframe_plugins.generators import _plain_render
+
+    sign = _plain_render(text, 40, fg=(245, 245, 240), bg=(120, 30, 40))
+    canvas = Image.new("RGB", (640, 480), (190, 190, 185))
+    canvas.paste(sign, (80, 140))
+    return np.asarray(canvas)
+
+
+@pytest.fixture(scope="module")
+def spotter():
+    return REG.build("spotter", "ppocr")
+
+
+def _recognise(spotter, names, image, **params):
+    recognizer = REG.build("recognizer", "retrieval", evidence="visual+chars", **params)
+    recognizer.prepare(names, spotter, REG.build("generator", "font"))
+    regions = spotter.spot(image)
+    return recognizer.recognise(TextEvidence.of(max(regions, key=lambda r: r.area)))
+
+
+def test_a_sign_that_looks_like_a_background_name_is_not_taken_for_a_landmark(spotter):
+    landmarks = ["Briketenia", "CHIMAC", "Circle K", "Harbour Mair"]
+    sign = _sign("Amber Books")  # a name of the background list, on no map
+    assert _recognise(spotter, landmarks, sign, gamma_recall=0.0) is not None  # the closed set takes something
+    assert _recognise(spotter, landmarks, sign, gamma_recall=0.0, background=5000) is None
+
+
+def test_an_off_map_sign_is_rejected_and_the_same_sign_accepted_when_its_name_is_on_the_map(spotter):
+    landmarks = ["Briketenia", "CHIMAC", "Circle K", "Harbour Mair"]
+    sign = _sign("Harbour Mair Express")  # a hard negative: the same chain, another shop
+    closed = _recognise(spotter, landmarks, sign, gamma_recall=0.65)
+    assert closed is not None and closed.name == "Harbour Mair"  # the closed set takes it for the landmark
+    calibrated = {"calibrated": True, "gamma_recall": 0.5}
+    assert _recognise(spotter, landmarks, sign, **calibrated) is None
+    on_map = _recognise(spotter, [*landmarks, "Harbour Mair Express"], sign, **calibrated)
+    assert on_map is not None and on_map.name == "Harbour Mair Express" and on_map.score >= 0.5
