@@ -476,6 +476,11 @@ def bench_recall_cmd(
     help="folder for table.md, results.json and the figures (default: OUT); sweeps sharing OUT share trials",
 )
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="applied to every trial")
+@click.option(
+    "--measured-only",
+    is_flag=True,
+    help="run no trial: report the finished ones under OUT and say how many of the planned trials they are",
+)
 def bench_explore_cmd(
     configs: tuple[Path, ...],
     out: Path,
@@ -489,12 +494,13 @@ def bench_explore_cmd(
     title: str,
     report: Path | None,
     overrides: tuple[str, ...],
+    measured_only: bool,
 ) -> None:
     """Tables III-IV: METHODS x venue CONFIGS x start points x trials, with the oracle tour.
 
     Resumes finished trials; a crashing trial is reported and the sweep goes on.
     """
-    from .harness.explore import plan_trials, run_sweep, write_report
+    from .harness.explore import measured_trials, plan_trials, run_sweep, write_report
     from .harness.methods import Method
 
     parsed = [Method.parse(m) for m in methods] or [Method("as-configured")]
@@ -502,13 +508,18 @@ def bench_explore_cmd(
         for m in parsed:
             load_config(cfg, [*overrides, *m.overrides])
     plan = plan_trials(list(configs), parsed, starts, trials, out, overrides, start_param or None)
-    results = run_sweep(
-        plan,
-        workers,
-        executor,
-        address,
-        progress=lambda done, total: click.echo(f"trial {done}/{total} done", err=True),
-    )
+    if measured_only:
+        results = measured_trials(plan)
+        if not results:
+            raise click.UsageError(f"no finished trial of this sweep under {out}")
+    else:
+        results = run_sweep(
+            plan,
+            workers,
+            executor,
+            address,
+            progress=lambda done, total: click.echo(f"trial {done}/{total} done", err=True),
+        )
     report = report or out
-    write_report(results, report, title)
+    write_report(results, report, title, planned=len(plan))
     click.echo((report / "table.md").read_text(encoding="utf-8"), nl=False)

@@ -344,6 +344,13 @@ def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
     res = cli(*args)
     doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
     assert [t["status"] for t in doc["trials"]] == ["cached"] * 4
+    assert "| ours | " in table.split("False recognitions per episode")[1]
+    # a report of what is measured of a bigger sweep runs nothing and says how much that is
+    more = [a if a != "1" else "3" for a in args]  # 3 trials per start point
+    res = cli(*more, "--measured-only", "--report", tmp_path / "partial")
+    assert res.exit_code == 0, res.output
+    assert "Measured: 4 of the 12 planned trials" in (tmp_path / "partial" / "table.md").read_text()
+    assert not (tmp_path / "sweep" / "trials" / "ours" / "explore-scene1" / "start0" / "seed2").exists()
     # a trial that crashes is reported and does not stop the sweep
     res = cli(
         "bench",

@@ -189,6 +189,18 @@ def _read_json(path: Path):
     return json.loads(path.read_text(encoding="utf-8")) if path.exists() else None
 
 
+def measured_trials(plan: list[Trial]) -> list[dict[str, Any]]:
+    """The finished trials of a plan, run none: a report of the cells measured so far."""
+    out = []
+    for trial in plan:
+        metrics = finished_metrics(trial.out)
+        if metrics is not None:
+            out.append(
+                {**trial.key, "status": "cached", "metrics": metrics, "oracle": _read_json(trial.out / "oracle.json")}
+            )
+    return out
+
+
 def run_sweep(
     plan: list[Trial],
     workers: int = 1,
@@ -256,8 +268,11 @@ def last_sign_time(metrics: dict[str, Any]) -> float | None:
     return max(times.values()) if times else None
 
 
-def write_report(results: list[dict[str, Any]], out: Path, title: str = "Exploration sweep") -> None:
-    """results.json, table.md, progress.png and trajectories.png of a finished sweep."""
+def write_report(
+    results: list[dict[str, Any]], out: Path, title: str = "Exploration sweep", planned: int | None = None
+) -> None:
+    """results.json, table.md, progress.png and trajectories.png of a sweep; ``planned``: how many trials the
+    sweep has in all, when ``results`` holds only the measured ones."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps({"trials": results}, ensure_ascii=False, indent=1), encoding="utf-8")
     methods = list(dict.fromkeys(r["method"] for r in results))
@@ -316,6 +331,28 @@ def write_report(results: list[dict[str, Any]], out: Path, title: str = "Explora
             ]
             cells.append(f"{_mean_std(ratios)} [{len(complete)}/{len(trials)}]")
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "False recognitions per episode: distinct wrong names, then the wrong recognitions split by whose sign "
+        "they were (a shop off the map / another landmark); mean +/- std over trials, n = trials in the cell",
+        "",
+        "| method | " + " | ".join(f"{v} start {k}" for v, k in columns) + " |",
+        "|---|" + "---|" * len(columns),
+    ]
+    for m in methods:
+        cells = []
+        for v, k in columns:
+            ok = [r["metrics"] for r in cell_trials(m, v, k)]
+            cells.append(
+                f"{_mean_std([x['false_recognitions'] for x in ok])} "
+                f"({_mean_std([x.get('false_off_map', 0) for x in ok])} / "
+                f"{_mean_std([x.get('false_confusions', 0) for x in ok])}), n={len(ok)}"
+                if ok
+                else "-"
+            )
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    if planned is not None and planned > len(results):
+        lines += ["", f"Measured: {len(results)} of the {planned} planned trials; the other cells are not measured."]
     failed = [r for r in results if r["status"] == "error"]
     if failed:
         lines += ["", f"{len(failed)} trial(s) failed:"] + [
