@@ -3,20 +3,33 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 
 @dataclass(frozen=True)
 class Similarity2D:
-    """world = scale * R(theta) @ map + t, with the residuals of the fit."""
+    """world = scale * R(theta) @ map + t, with the residuals of the fit.
+
+    ``covariance``: of (a, b, tx, ty) = (scale cos theta, scale sin theta, t), where the aligner knows it;
+    ``outliers``: indices of the correspondences the aligner judged false and left out."""
 
     scale: float
     theta: float
     t: tuple[float, float]
     inliers: int = 0
     rms: float = 0.0
+    covariance: np.ndarray | None = field(default=None, compare=False, repr=False)
+    outliers: tuple[int, ...] = ()
+
+    def position_std(self, map_xy: np.ndarray) -> np.ndarray:
+        """Standard deviation (m, per axis) of where this similarity puts each venue point; inf without a
+        covariance."""
+        q = np.atleast_2d(np.asarray(map_xy, float))
+        if self.covariance is None:
+            return np.full(len(q), np.inf)
+        return propagate_std(self.covariance, q)
 
     def apply(self, xy: np.ndarray) -> np.ndarray:
         xy = np.atleast_2d(np.asarray(xy, dtype=float))
@@ -49,16 +62,25 @@ def prediction_std(map_xy: np.ndarray, query_xy: np.ndarray, sigma_m: float) -> 
     """
     m = np.atleast_2d(np.asarray(map_xy, float))
     q = np.atleast_2d(np.asarray(query_xy, float))
-    A = np.zeros((2 * len(m), 4))
-    A[0::2] = np.column_stack([m[:, 0], -m[:, 1], np.ones(len(m)), np.zeros(len(m))])
-    A[1::2] = np.column_stack([m[:, 1], m[:, 0], np.zeros(len(m)), np.ones(len(m))])
+    A = np.vstack([similarity_jacobian(xy) for xy in m])
     normal = A.T @ A
     if len(m) < 2 or np.linalg.matrix_rank(normal) < 4:
         return np.full(len(q), np.inf)
-    cov = sigma_m**2 * np.linalg.inv(normal)
-    out = np.empty(len(q))
-    for k, (x, y) in enumerate(q):
-        J = np.array([[x, -y, 1.0, 0.0], [y, x, 0.0, 1.0]])
+    return propagate_std(sigma_m**2 * np.linalg.inv(normal), q)
+
+
+def similarity_jacobian(xy) -> np.ndarray:
+    """d(world)/d(a, b, tx, ty) at venue point ``xy``: world = [[a, -b], [b, a]] xy + t is linear in them."""
+    x, y = float(xy[0]), float(xy[1])
+    return np.array([[x, -y, 1.0, 0.0], [y, x, 0.0, 1.0]])
+
+
+def propagate_std(cov: np.ndarray, query_xy: np.ndarray) -> np.ndarray:
+    """Per-axis standard deviation of the world position of each venue point, given the (a, b, tx, ty)
+    covariance."""
+    out = np.empty(len(query_xy))
+    for k, xy in enumerate(query_xy):
+        J = similarity_jacobian(xy)
         out[k] = math.sqrt(max(0.0, float(np.trace(J @ cov @ J.T))) / 2.0)
     return out
 

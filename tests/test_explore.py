@@ -89,7 +89,7 @@ def test_viewpoint_placement():
     assert place_viewpoint(np.array([9.8, 5.0, 3.0]), np.array([1.0, 0.0]), g, 3.0) is None  # behind it: unknown
 
 
-@pytest.mark.parametrize("name", ["magsac", "ransac"])
+@pytest.mark.parametrize("name", ["magsac", "ransac", "kalman"])
 def test_alignment_recovers_a_known_similarity_under_outliers(name):
     rng = np.random.default_rng(0)
     true = Similarity2D(0.09, math.radians(25), (12.0, -7.0))
@@ -104,6 +104,49 @@ def test_alignment_recovers_a_known_similarity_under_outliers(name):
     assert T.inliers == 7
     good = [i for i in range(9) if i not in (2, 6)]
     assert np.abs(T.apply(map_xy[good]) - true.apply(map_xy[good])).max() < 1.5
+
+
+def test_the_kalman_alignment_converges_as_landmarks_arrive_and_drops_a_false_one():
+    rng = np.random.default_rng(1)
+    true = Similarity2D(0.09, math.radians(-40), (5.0, 20.0))
+    map_xy = rng.uniform(0, 1200, (8, 2))
+    world = true.apply(map_xy) + rng.normal(0, 1.0, (8, 2))
+    world[4] += (35.0, 10.0)  # the fifth recognition is another shop's sign
+    kalman = REG.build("aligner", "kalman", landmark_sigma_m=2.0)
+    far = np.array([[1500.0, 1500.0]])
+    stds = []
+    for k in range(2, 9):
+        T = kalman.fit(map_xy[:k], world[:k], map_xy)
+        stds.append(float(T.position_std(far)[0]))
+        assert T.outliers == ((4,) if k > 4 else ())
+    assert all(b <= a + 1e-3 for a, b in zip(stds, stds[1:])) and stds[-1] < 0.5 * stds[0]  # knows more and more
+    assert T.scale == pytest.approx(0.09, rel=0.03) and math.degrees(T.theta) == pytest.approx(-40, abs=2)
+    assert T.inliers == 7 and np.isfinite(T.position_std(far)).all()
+    # a false landmark among the first two does not poison the rest
+    swapped = kalman.fit(map_xy[[4, 0, 1, 2, 3]], world[[4, 0, 1, 2, 3]], map_xy)
+    assert swapped.outliers == (0,)
+
+
+def test_the_agent_forgets_a_landmark_the_alignment_judges_false():
+    from types import SimpleNamespace
+
+    from sigframe.signage import SignageMap, TextInstance
+
+    venue, route, venue_xy = _line_venue()  # L0..L4, 10 m apart once aligned at 0.1
+    agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_max_std_m=None)
+    agent.parts = SimpleNamespace(
+        aligner=REG.build("aligner", "kalman", landmark_sigma_m=1.0), fusion=SimpleNamespace(instances=[])
+    )
+    agent.signage, agent._rejected, agent.dropped = SignageMap(), set(), []
+    where = {"L0": (0.0, 0.0), "L1": (10.0, 0.0), "L2": (20.0, 0.0), "L3": (8.0, 25.0)}  # L3 is wrong by 25 m
+    for k, (lid, xy) in enumerate(where.items()):
+        agent.signage.update(f"shop{lid[1]}", TextInstance(k, np.array([*xy, 2.5]), np.ones(2), None), 0.9, 1.0)
+        agent.found[lid] = np.array(xy)
+    agent.last_id = "L3"
+    agent._align(Pose2D(0.0, 0.0, 0.0), 50.0)
+    assert set(agent.found) == {"L0", "L1", "L2"} and "shop3" not in agent.signage.entries
+    assert agent.dropped == [(50.0, "shop3")] and ("shop3", 3) in agent._rejected and agent.last_id == "L2"
+    assert agent.subgoal == pytest.approx([30.0, 0.0], abs=0.5)  # on to L3 where the venue map puts it
 
 
 def test_alignment_refuses_duplicate_landmarks_and_handles_collinear_ones():

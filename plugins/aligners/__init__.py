@@ -207,5 +207,7 @@ class RansacAligner(Aligner):
 
 @hookimpl
 def sigframe_register_components(registry) -> None:
-    for cls in (MagsacAligner, RansacAligner):
+    from .kalman import KalmanAligner
+
+    for cls in (MagsacAligner, RansacAligner, KalmanAligner):
         registry.add(cls)

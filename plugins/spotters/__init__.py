@@ -82,6 +82,16 @@ class PPOCRSpotter(Spotter):
         det_calibration_dir: Path | None = Field(
             None, description="int8 calibration images (your camera's frames); none: synthetic text images"
         )
+        zoom_regions: int = Field(
+            0,
+            ge=0,
+            le=32,
+            description="second pass (beyond the paper): detect again, enlarged, in up to this many text-like "
+            "areas of the detector's probability map that gave no box (steep, small or stylised signs; 0: off)",
+        )
+        zoom_prob: float = Field(0.1, gt=0, lt=1, description="probability-map level that marks a text-like area")
+        zoom_min_area_px: int = Field(150, ge=1, le=100_000, description="smaller text-like areas are not zoomed")
+        zoom_side_px: int = Field(448, ge=64, le=2048, description="an area is enlarged to this longest side (<= 3x)")
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)
@@ -126,18 +136,50 @@ class PPOCRSpotter(Spotter):
 
     def detect(self, rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Quadrilaterals (N, 4, 2) and their detection scores."""
+        quads, scores, _ = self._detect(rgb)
+        return quads, scores
+
+    def _detect(self, rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """Quadrilaterals, their scores and the DB probability map (the detector's input size)."""
         bgr = _as_bgr(rgb)
         inp = self._pre(bgr)
         if inp is None:
-            return np.zeros((0, 4, 2)), np.zeros(0)
+            return np.zeros((0, 4, 2)), np.zeros(0), None
         preds = self._det.run(None, {self._det.get_inputs()[0].name: inp})[0]
         boxes, scores = self._post(preds, bgr.shape[:2])
         if len(boxes) == 0:
-            return np.zeros((0, 4, 2)), np.zeros(0)
-        return np.asarray(boxes, dtype=np.float32), np.asarray(scores, dtype=np.float32)
+            return np.zeros((0, 4, 2)), np.zeros(0), preds[0, 0]
+        return np.asarray(boxes, dtype=np.float32), np.asarray(scores, dtype=np.float32), preds[0, 0]
+
+    def _zoomed(self, rgb: np.ndarray, quads: np.ndarray, prob: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """Boxes found by detecting again, enlarged, inside text-like areas the first pass left without a box."""
+        p = self.params
+        found_q, found_s = [np.zeros((0, 4, 2), np.float32)], [np.zeros(0, np.float32)]
+        if prob is None or p.zoom_regions == 0:
+            return found_q[0], found_s[0]
+        H, W = rgb.shape[:2]
+        prob = cv2.resize(prob, (W, H))
+        covered = np.zeros((H, W), np.uint8)
+        cv2.fillPoly(covered, [q.astype(np.int32) for q in quads], 1)
+        mask = ((prob > p.zoom_prob) & (covered == 0)).astype(np.uint8)
+        count, _, stats, _ = cv2.connectedComponentsWithStats(mask)
+        areas = sorted((s for s in stats[1:count] if s[4] >= p.zoom_min_area_px), key=lambda s: -s[4])
+        for x, y, w, h, _ in areas[: p.zoom_regions]:
+            margin = int(0.25 * max(w, h)) + 6
+            x0, y0, x1, y1 = max(0, x - margin), max(0, y - margin), min(W, x + w + margin), min(H, y + h + margin)
+            scale = min(3.0, p.zoom_side_px / max(x1 - x0, y1 - y0))
+            crop = cv2.resize(rgb[y0:y1, x0:x1], None, fx=scale, fy=scale, interpolation=cv2.INTER_CUBIC)
+            q, sc, _ = self._detect(np.ascontiguousarray(crop))
+            found_q.append((q / scale + np.array([x0, y0], np.float32)).astype(np.float32))
+            found_s.append(sc.astype(np.float32))
+        return np.concatenate(found_q), np.concatenate(found_s)
 
     def spot(self, rgb: np.ndarray) -> list[TextRegion]:
-        quads, det_scores = self.detect(rgb)
+        quads, det_scores, prob = self._detect(rgb)
+        if self.params.zoom_regions:
+            more, more_scores = self._zoomed(rgb, quads, prob)
+            quads = np.concatenate([quads.reshape(-1, 4, 2).astype(np.float32), more])
+            det_scores = np.concatenate([det_scores.astype(np.float32), more_scores])
         if not len(quads):
             return []
         crops, keep = [], []

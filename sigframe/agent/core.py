@@ -113,6 +113,8 @@ class SignageAgent:
         self.subgoal: np.ndarray | None = None
         self.subgoals: list[tuple[float, str, float, float]] = []  # t, landmark id, x, y
         self._passed: set[str] = set()  # route landmarks passed over for now (see _subgoal)
+        self._rejected: set[tuple[str, int]] = set()  # (name, text instance) the alignment judged false
+        self.dropped: list[tuple[float, str]] = []  # t, name of each landmark dropped that way
         self._near_since: dict[str, float] = {}
         self._last_perception = -1e9
 
@@ -191,7 +193,7 @@ class SignageAgent:
             return None
         top = ranked[0]
         inst.note_match(top.name, top.score)
-        if top.score < gamma:
+        if top.score < gamma or (top.name, inst.id) in self._rejected:
             return None
         lid = self.id_of_name[top.name]
         new = self.signage.update(top.name, inst, top.score, t)
@@ -242,8 +244,23 @@ class SignageAgent:
             observed,
         )
         if T is not None:
+            for k in T.outliers:
+                self._drop_landmark(ids[k], t)
             self.alignment = T
             self.subgoal = self._subgoal(T, pose, t)
+
+    def _drop_landmark(self, lid: str, t: float) -> None:
+        """A recognised landmark whose sign does not fit the alignment of the others: a false recognition,
+        forgotten (its sign is not taken for it again) so that the true sign can still be found."""
+        name = self.venue.landmark(lid).name
+        entry = self.signage.entries.pop(name, None)
+        self.found.pop(lid, None)
+        if entry is not None:
+            self._rejected.add((name, entry.instance_id))
+        if self.last_id == lid:
+            self.last_id = next(reversed(self.found), None)
+        self.dropped.append((t, name))
+        log.info("t=%.1f dropping landmark %s: its sign does not fit the venue map's alignment", t, name)
 
     def _subgoal(self, T: Similarity2D, pose: Pose2D, t: float) -> np.ndarray | None:
         """Where the aligned venue map puts the next route landmark (the g of Eq. 3), or None.
@@ -305,6 +322,7 @@ class SignageAgent:
             "realtime_factor": round(t / wall_s, 2) if wall_s > 0 else None,
             "path_length_m": round(odometry_m, 2),
             "stop_reason": stop_reason,
+            "landmarks_dropped": [{"t": t, "name": name} for t, name in self.dropped],
             "replan_ms_median": _median(self.goals.replan_ms),
             "perception_ms_median": _median(self.perception_ms),
             "alignment": None

@@ -1,0 +1,119 @@
+"""Venue-map alignment that knows what it does not know: a Kalman filter over the similarity (beyond the paper)."""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+from typing import ClassVar
+
+import numpy as np
+from pydantic import Field
+from scipy.stats import chi2
+
+from sigframe.alignment import Similarity2D, similarity_jacobian
+from sigframe.components import Aligner
+from sigframe.registry import Params
+
+from . import _refused
+
+log = logging.getLogger(__name__)
+
+
+class KalmanAligner(Aligner):
+    """The venue-map-to-world similarity tracked by a Kalman filter as landmarks arrive (paper IV-C's alignment,
+    with its uncertainty; filterpy).
+
+    world = s R(theta) map + t is linear in x = (a, b, tx, ty) = (s cos theta, s sin theta, t): a landmark is
+    a 2-D measurement z = H(map) x, H = [[mx, -my, 1, 0], [my, mx, 0, 1]], with noise ``landmark_sigma_m``
+    per axis (the venue map's distortion and a sign's offset from where its shop is drawn). The prior is wide
+    on translation (``translation_prior_m``) and on (a, b) has standard deviation ``scale_prior_factor`` times
+    a scale guess: the extent of the text instances seen so far over the venue map's extent (a weak prior
+    that only matters while two landmarks are close together).
+
+    Landmarks are fused in the order they arrive (the order of ``map_xy``); each one after the first two is
+    gated by the Mahalanobis distance of its innovation (chi-square, 2 dof, ``gate_probability``): one that
+    fails is judged a false recognition, left out and reported in ``outliers``. A false landmark among the
+    first two would reject the true ones after it, so the filter starts from every pair (up to
+    ``max_starts``) and keeps the run that accepts most landmarks (then the lowest summed NIS). The result
+    carries the posterior covariance: :meth:`Similarity2D.position_std` gives how well it places any venue
+    point, e.g. the next landmark g of Eq. 3.
+    """
+
+    name: ClassVar[str] = "kalman"
+
+    class Params(Params):
+        landmark_sigma_m: float = Field(
+            3.0, gt=0, le=100, description="per-axis noise of a landmark's world position given the venue map (m)"
+        )
+        gate_probability: float = Field(
+            0.99, gt=0.5, lt=1, description="chi-square gate: a landmark outside it is judged a false recognition"
+        )
+        scale_prior_factor: float = Field(
+            3.0, gt=0, le=1000, description="std of (a, b) over the scale guess (seen extent / venue extent)"
+        )
+        translation_prior_m: float = Field(1000.0, gt=0, le=1e6, description="std of the translation prior (m)")
+        max_starts: int = Field(200, ge=1, le=100_000, description="landmark pairs the filter is started from")
+        min_spread_m: float = Field(1.0, gt=0, le=1000, description="world landmarks closer than this are degenerate")
+
+    def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy=None, observed_xy=None) -> Similarity2D | None:
+        from filterpy.kalman import KalmanFilter
+
+        p = self.params
+        map_xy, world_xy = np.asarray(map_xy, float), np.asarray(world_xy, float)
+        if _refused(map_xy, world_xy, p.min_spread_m):
+            return None
+        gate = float(chi2.ppf(p.gate_probability, df=2))
+        s0 = self._scale_guess(map_xy, world_xy, all_map_xy, observed_xy)
+        n = len(map_xy)
+        starts = list(itertools.combinations(range(n), 2))[: p.max_starts]
+        best = None
+        for i, j in starts:
+            kf = KalmanFilter(dim_x=4, dim_z=2)
+            kf.x = np.zeros(4)
+            kf.P = np.diag([(p.scale_prior_factor * s0) ** 2] * 2 + [p.translation_prior_m**2] * 2)
+            kf.R = np.eye(2) * p.landmark_sigma_m**2
+            kept, nis = [i, j], 0.0
+            for k in (i, j):
+                kf.update(world_xy[k], H=similarity_jacobian(map_xy[k]))
+            for k in range(n):
+                if k in (i, j):
+                    continue
+                H = similarity_jacobian(map_xy[k])
+                y = world_xy[k] - H @ kf.x
+                S = H @ kf.P @ H.T + kf.R
+                d2 = float(y @ np.linalg.solve(S, y))
+                if d2 > gate:
+                    continue
+                kf.update(world_xy[k], H=H)
+                kept.append(k)
+                nis += d2
+            a, b = kf.x[0], kf.x[1]
+            if math.hypot(a, b) <= 1e-9:
+                continue
+            key = (len(kept), -nis)
+            if best is None or key > best[0]:
+                best = (key, kf.x.copy(), kf.P.copy(), sorted(kept))
+        if best is None:
+            return None
+        _, x, P, kept = best
+        a, b, tx, ty = x
+        T = Similarity2D(math.hypot(a, b), math.atan2(b, a), (float(tx), float(ty)))
+        err = np.linalg.norm(T.apply(map_xy[kept]) - world_xy[kept], axis=1)
+        outliers = tuple(k for k in range(n) if k not in kept)
+        if outliers:
+            log.info("alignment: landmarks %s do not fit the others (false recognitions?)", list(outliers))
+        return Similarity2D(
+            T.scale, T.theta, T.t, len(kept), float(np.sqrt(np.mean(err**2))), covariance=P, outliers=outliers
+        )
+
+    def _scale_guess(self, map_xy, world_xy, all_map_xy, observed_xy) -> float:
+        """World metres per venue unit: the spread of what was seen over the spread of the venue map."""
+
+        def spread(xy):
+            xy = np.atleast_2d(np.asarray(xy, float))
+            return float(np.ptp(xy, axis=0).max()) if len(xy) > 1 else 0.0
+
+        venue = spread(all_map_xy if all_map_xy is not None else map_xy)
+        seen = max(spread(world_xy), spread(observed_xy) if observed_xy is not None and len(observed_xy) else 0.0)
+        return seen / venue if venue > 1e-9 and seen > 0 else 1.0
