@@ -1,6 +1,7 @@
-"""The text detector in fp32 and int8: speed, and recognition of simulated signs seen from afar and askew.
+"""The text detector in fp32 and int8 (and with the zoomed second pass): speed, and recognition of simulated signs
+seen from afar and askew.
 
-    python benchmarks/speed_spotter.py [--config examples/explore-scene2.yaml] [--repeats 15]
+    python benchmarks/speed_spotter.py [--config examples/explore-scene2.yaml] [--repeats 15] [--zoom 3]
 
 Every landmark sign of the config's simulated venue is viewed from 4, 8, 12
 and 16 m, head-on and 40 degrees to either side (views whose pose is blocked,
@@ -44,6 +45,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default=str(REPO / "examples" / "explore-scene2.yaml"))
     ap.add_argument("--repeats", type=int, default=15, help="detector runs timed per precision")
+    ap.add_argument("--zoom", type=int, default=3, help="also int8 with this many zoomed second-pass areas (0: not)")
     args = ap.parse_args()
 
     from sigframe.config import load_config
@@ -61,8 +63,11 @@ def main() -> None:
     generator = c[Kind.GENERATOR].build() if Kind.GENERATOR in c else None
     out = {"config": args.config, "views": len(views)}
     spotter_spec = c[Kind.SPOTTER]
-    for precision in ("fp32", "int8"):
-        spotter = spotter_spec.info.cls(spotter_spec.params.model_copy(update={"det_precision": precision}))
+    variants = {"fp32": {"det_precision": "fp32"}, "int8": {"det_precision": "int8"}}
+    if args.zoom:
+        variants[f"int8+zoom{args.zoom}"] = {"det_precision": "int8", "zoom_regions": args.zoom}
+    for precision, update in variants.items():
+        spotter = spotter_spec.info.cls(spotter_spec.params.model_copy(update=update))
         recognizer = c[Kind.RECOGNIZER].build()
         recognizer.prepare(venue.names, spotter, generator)
         gamma = recognizer.params.gamma_recall

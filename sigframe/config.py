@@ -127,6 +127,20 @@ class ControlSection(BaseModel):
     recovery_omega: float = Field(
         0.6, gt=0, le=10, description="turn rate (rad/s) in place, to see more, when there is no goal or path"
     )
+    stuck_min_s: float = Field(
+        120.0,
+        ge=0,
+        le=86400,
+        description="planning failures end the episode as stuck only after failing this long: longer than a "
+        "pedestrian standing in a passage, and than give_up_set_aside_s, so set-aside goals are tried again",
+    )
+    tight_margin_m: float | None = Field(
+        0.05,
+        ge=0,
+        le=2,
+        description="a goal with no path at run.safety_margin_m is planned again keeping only this much more than "
+        "the robot radius from walls (narrow passages, noisy walls); null: never",
+    )
     subgoal_near_m: float = Field(
         8.0,
         gt=0,

@@ -659,6 +659,63 @@ def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
     assert viewpoints({1}) == [2]  # visited: retired
 
 
+def _passage_grid(width_m: float) -> OccupancyGrid:
+    """A known 2 m wide corridor along x (walls at y = 0 and 2), open to unknown space at x = 14; a passage
+    ``width_m`` wide at x 5-7 (walls mapped noisily into it, say) and a frontier beyond."""
+    g = OccupancyGrid.empty((0, 0, 20, 4), 0.1)
+    lo = g.log_odds
+    lo[:, :140] = -2.0
+    lo[:2, :140] = lo[20:22, :140] = 3.0
+    narrow = int(round((1.8 - width_m) / 2 / 0.1))  # free rows 2-19
+    lo[2 : 2 + narrow, 50:70] = lo[20 - narrow : 20, 50:70] = 3.0
+    return g
+
+
+def _keeper(**control):
+    from sigframe.agent.goals import GoalKeeper
+    from sigframe.config import ControlSection, RunSection
+    from sigframe.types import RobotSpec
+
+    robot = RobotSpec(0.3, 0.8, 1.0, None, np.eye(4), np.eye(4))
+    return GoalKeeper(
+        REG.build("planner", "nearest-frontier"),
+        REG.build("frontier_detector", "grid"),
+        REG.build("path_planner", "astar"),
+        RunSection(seed=0, max_sim_time_s=100, stuck_limit=3),
+        ControlSection(**control),
+        robot,
+    )
+
+
+def test_a_passage_the_safety_margin_closes_is_still_a_way():
+    grid = _passage_grid(0.8)  # 0.45 m from its middle to the wall cells: under radius + safety margin (0.55)
+    pose = Pose2D(2.0, 1.0, 0.0)
+    keeper = _keeper()
+    assert keeper.update(grid, pose, 10.0, False, [], None) is None
+    assert keeper.path is not None and keeper.path[-1][0] > 12.0 and keeper.tight_paths == 1
+    strict = _keeper(tight_margin_m=None, stuck_min_s=0.0)
+    reasons = [strict.update(grid, pose, t, False, [], None) for t in np.arange(10.0, 200.0, 2.0)]
+    assert strict.path is None and "stuck" in reasons  # what episodes did before
+
+
+def test_a_corridor_blocked_for_a_while_by_a_pedestrian_does_not_end_the_episode_stuck():
+    grid = _passage_grid(1.8)
+    clear = grid.log_odds.copy()
+    grid.log_odds[2:20, 60:64] = 3.0  # someone standing across the corridor for 90 s, mapped as an obstacle
+    pose, keeper = Pose2D(2.0, 1.0, 0.0), _keeper()
+    reasons = [keeper.update(grid, pose, t, False, [], None) for t in np.arange(10.0, 100.0, 2.0)]
+    assert keeper.path is None and keeper._failures >= 3 and set(reasons) == {None}
+    grid.log_odds[:] = clear  # they walk on and the next scans clear the cells
+    reasons = [keeper.update(grid, pose, t, False, [], None) for t in np.arange(100.0, 200.0, 2.0)]
+    assert set(reasons) == {None} and keeper.path is not None and keeper.path[-1][0] > 12.0
+    # a way that stays shut does end it, once the failures have lasted control.stuck_min_s
+    shut = _passage_grid(1.8)
+    shut.log_odds[2:20, 60:64] = 3.0
+    forever = _keeper()
+    reasons = [forever.update(shut, pose, t, False, [], None) for t in np.arange(10.0, 400.0, 2.0)]
+    assert "stuck" in reasons and reasons.index("stuck") * 2.0 + 10.0 >= 10.0 + 120.0
+
+
 def test_explored_fraction_counts_known_free_floor():
     from sigframe.harness.oracle import explored_fraction
     from sigframe.mapping import FREE

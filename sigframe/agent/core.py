@@ -324,6 +324,7 @@ class SignageAgent:
             "stop_reason": stop_reason,
             "landmarks_dropped": [{"t": t, "name": name} for t, name in self.dropped],
             "replan_ms_median": _median(self.goals.replan_ms),
+            "tight_path_attempts": self.goals.tight_paths,
             "perception_ms_median": _median(self.perception_ms),
             "alignment": None
             if T is None

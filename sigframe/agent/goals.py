@@ -6,7 +6,7 @@ a steady course: it commits to a goal unless a new one is better by
 for a while when they are blocked, unreachable or take too long, retires
 viewpoints once visited or given up, and reports ``explored`` (no frontier and
 no viewpoint left at all) and ``stuck`` (``run.stuck_limit`` planning failures
-in a row). Every threshold is a field of the config's ``control`` section.
+in a row, over at least ``control.stuck_min_s``). Every threshold is a field of the config's ``control`` section.
 """
 
 from __future__ import annotations
@@ -51,10 +51,12 @@ class GoalKeeper:
     set_aside: list[SetAside] = field(default_factory=list)
     goals_log: list[tuple[float, str, float, float]] = field(default_factory=list)
     replan_ms: list[float] = field(default_factory=list)
+    tight_paths: int = 0  # goals planned again with control.tight_margin_m
     frontiers: list[Frontier] = field(default_factory=list)  # of the last replanning
     viewpoints: list[Viewpoint] = field(default_factory=list)
     _last_replan: float = -1e9
     _failures: int = 0
+    _failing_since: float = 0.0
     _bumps: int = 0
     _goal_started: float = 0.0
     _goal_d0: float = 0.0
@@ -102,7 +104,9 @@ class GoalKeeper:
         else:
             self._plan_path(grid, pose, t)
         self.replan_ms.append(1000 * (time.perf_counter() - t0))
-        return "stuck" if self._failures >= self.run.stuck_limit else None
+        failing_for = t - self._failing_since if self._failures else 0.0
+        # stuck needs failures that outlast anything passing (a pedestrian mapped as a wall, set-asides coming back)
+        return "stuck" if self._failures >= self.run.stuck_limit and failing_for >= self.control.stuck_min_s else None
 
     def command(self, pose: Pose2D) -> VelocityCommand | PathCommand:
         """Follow the path; at a reached viewpoint turn to face its sign; without a path turn in place to see more."""
@@ -172,9 +176,16 @@ class GoalKeeper:
             self._goal_started, self._goal_d0 = t, math.dist(here, best.xy)
 
     def _plan_path(self, grid: OccupancyGrid, pose: Pose2D, t: float) -> None:
-        self.path = self.path_planner.plan(grid, (pose.x, pose.y), self.goal.xy, self.path_radius)
+        start, tight = (pose.x, pose.y), self.control.tight_margin_m
+        self.path = self.path_planner.plan(grid, start, self.goal.xy, self.path_radius)
+        if self.path is None and tight is not None and self.robot.radius_m + tight < self.path_radius:
+            # a passage the safety margin closes (narrow, or walls mapped noisily into it) is still a way
+            self.tight_paths += 1
+            self.path = self.path_planner.plan(grid, start, self.goal.xy, self.robot.radius_m + tight)
         self.goals_log.append((t, self.goal.kind, self.goal.xy[0], self.goal.xy[1]))
         if self.path is None:
+            if self._failures == 0:
+                self._failing_since = t
             self._failures += 1
             self._give_up(t)  # unreachable now
         else:

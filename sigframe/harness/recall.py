@@ -60,6 +60,14 @@ DEFAULT_METHODS: dict[str, dict[str, Any]] = {
             "params": {"evidence": "visual+chars", "string_weight": 0.3, "calibrated": True, "gamma_recall": 0.5},
         },
     },
+    "the same + zoomed second pass": {
+        "spotter": {"name": "ppocr", "params": {"zoom_regions": 3}},
+        "generator": {"name": "synth"},
+        "recognizer": {
+            "name": "retrieval",
+            "params": {"evidence": "visual+chars", "string_weight": 0.3, "calibrated": True, "gamma_recall": 0.5},
+        },
+    },
 }
 
 
