@@ -23,7 +23,7 @@ def test_plugins_lists_components_by_kind(cli):
         "generator": ["diffusers", "folder", "font", "synth"],
         "recognizer": ["chinese-clip", "clip", "ocr-edit", "retrieval"],
         "fusion": ["ovir3d", "single-view"],
-        "aligner": ["magsac", "ransac"],
+        "aligner": ["kalman", "magsac", "ransac"],
         "planner": ["nearest-frontier", "rrt-exploration", "signage-aware"],
         "path_planner": ["astar", "ompl-informed-rrtstar"],
         "frontier_detector": ["grid", "rrt"],
