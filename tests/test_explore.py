@@ -716,6 +716,19 @@ def test_a_corridor_blocked_for_a_while_by_a_pedestrian_does_not_end_the_episode
     assert "stuck" in reasons and reasons.index("stuck") * 2.0 + 10.0 >= 10.0 + 120.0
 
 
+def test_with_the_viewpoint_hysteresis_beta_decides_between_a_near_sign_and_a_near_frontier():
+    frontier = Frontier((5.0, 0.0), 30.0)  # 5 m ahead, straight toward the next landmark
+    viewpoint = Viewpoint(Pose2D(0.0, 5.0, 0.0), 0.7, 3)  # 5 m aside, a sign candidate scoring 0.7
+    pose, g = Pose2D(0.0, 0.0, 0.0), np.array([40.0, 0.0])  # h(f) = 1: f lies on the way to g
+
+    def choice(beta, hysteresis):
+        planner = REG.build("planner", "signage-aware", beta=beta, viewpoint_hysteresis=hysteresis)
+        return planner.select(pose, [frontier], [viewpoint], g).kind
+
+    assert [choice(b, False) for b in (3, 9, 15)] == ["frontier"] * 3  # Eq. 4 as written: beta never matters here
+    assert [choice(b, True) for b in (3, 9, 15)] == ["frontier", "viewpoint", "viewpoint"]
+
+
 def test_explored_fraction_counts_known_free_floor():
     from sigframe.harness.oracle import explored_fraction
     from sigframe.mapping import FREE

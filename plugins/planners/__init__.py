@@ -66,6 +66,11 @@ class SignageAwarePlanner(_DistanceCostPlanner):
             description="within this of the predicted landmark, score frontiers by information gain "
             "instead of its direction (beyond the paper; 0, the default: Eq. 3 everywhere)",
         )
+        viewpoint_hysteresis: bool = Field(
+            False,
+            description="give viewpoints the hysteresis gain mu(p, v) that near frontiers get, so beta trades a "
+            "near sign candidate against a near frontier on one scale (beyond the paper; false: Eq. 4 as written)",
+        )
 
     def frontier_utility(self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None) -> float:
         q = self.params
@@ -76,7 +81,9 @@ class SignageAwarePlanner(_DistanceCostPlanner):
 
     def viewpoint_utility(self, p: np.ndarray, v: Viewpoint) -> float:
         q = self.params
-        return q.beta * v.score - q.eta * float(np.hypot(v.pose.x - p[0], v.pose.y - p[1]))
+        vx = np.array([v.pose.x, v.pose.y])
+        gain = hysteresis(p, vx, q.mu_gain, q.mu_radius) if q.viewpoint_hysteresis else 1.0
+        return q.beta * gain * v.score - q.eta * float(np.linalg.norm(vx - p))
 
     def select(self, pose, frontiers, viewpoints, subgoal_xy):
         p = np.array([pose.x, pose.y])
