@@ -118,13 +118,16 @@ def test_the_kalman_alignment_converges_as_landmarks_arrive_and_drops_a_false_on
     for k in range(2, 9):
         T = kalman.fit(map_xy[:k], world[:k], map_xy)
         stds.append(float(T.position_std(far)[0]))
-        assert T.outliers == ((4,) if k > 4 else ())
+        assert T.outliers == ((4,) if k > 4 else ())  # judged once four others agree
     assert all(b <= a + 1e-3 for a, b in zip(stds, stds[1:])) and stds[-1] < 0.5 * stds[0]  # knows more and more
     assert T.scale == pytest.approx(0.09, rel=0.03) and math.degrees(T.theta) == pytest.approx(-40, abs=2)
     assert T.inliers == 7 and np.isfinite(T.position_std(far)).all()
     # a false landmark among the first two does not poison the rest
     swapped = kalman.fit(map_xy[[4, 0, 1, 2, 3]], world[[4, 0, 1, 2, 3]], map_xy)
     assert swapped.outliers == (0,)
+    # a venue map distorted by several metres everywhere: its true landmarks are not outliers
+    bent = true.apply(map_xy) + rng.normal(0, 6.0, (8, 2))
+    assert REG.build("aligner", "kalman", landmark_sigma_m=2.0).fit(map_xy, bent, map_xy).outliers == ()
 
 
 def test_the_agent_forgets_a_landmark_the_alignment_judges_false():
@@ -138,15 +141,16 @@ def test_the_agent_forgets_a_landmark_the_alignment_judges_false():
         aligner=REG.build("aligner", "kalman", landmark_sigma_m=1.0), fusion=SimpleNamespace(instances=[])
     )
     agent.signage, agent._rejected, agent.dropped = SignageMap(), set(), []
-    where = {"L0": (0.0, 0.0), "L1": (10.0, 0.0), "L2": (20.0, 0.0), "L3": (8.0, 25.0)}  # L3 is wrong by 25 m
+    # four landmarks agree (0.1 m per map unit); L3's sign was another shop's, 25 m from where L3 is drawn
+    where = {"L0": (0.0, 0.0), "L1": (10.0, 0.0), "L2": (20.0, 0.0), "L4": (40.0, 0.0), "L3": (8.0, 25.0)}
     for k, (lid, xy) in enumerate(where.items()):
         agent.signage.update(f"shop{lid[1]}", TextInstance(k, np.array([*xy, 2.5]), np.ones(2), None), 0.9, 1.0)
         agent.found[lid] = np.array(xy)
     agent.last_id = "L3"
     agent._align(Pose2D(0.0, 0.0, 0.0), 50.0)
-    assert set(agent.found) == {"L0", "L1", "L2"} and "shop3" not in agent.signage.entries
-    assert agent.dropped == [(50.0, "shop3")] and ("shop3", 3) in agent._rejected and agent.last_id == "L2"
-    assert agent.subgoal == pytest.approx([30.0, 0.0], abs=0.5)  # on to L3 where the venue map puts it
+    assert set(agent.found) == {"L0", "L1", "L2", "L4"} and "shop3" not in agent.signage.entries
+    assert agent.dropped == [(50.0, "shop3")] and ("shop3", 4) in agent._rejected and agent.last_id == "L4"
+    assert agent.alignment.apply(venue_xy["L3"])[0] == pytest.approx([30.0, 0.0], abs=0.5)  # where to look again
 
 
 def test_alignment_refuses_duplicate_landmarks_and_handles_collinear_ones():

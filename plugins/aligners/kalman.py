@@ -20,6 +20,11 @@ from . import _refused
 log = logging.getLogger(__name__)
 
 
+def _apply(x: np.ndarray, map_xy: np.ndarray) -> np.ndarray:
+    a, b, tx, ty = x
+    return map_xy @ np.array([[a, -b], [b, a]]).T + (tx, ty)
+
+
 class KalmanAligner(Aligner):
     """The venue-map-to-world similarity tracked by a Kalman filter as landmarks arrive (paper IV-C's alignment,
     with its uncertainty; filterpy).
@@ -33,7 +38,10 @@ class KalmanAligner(Aligner):
 
     Landmarks are fused in the order they arrive (the order of ``map_xy``); each one after the first two is
     gated by the Mahalanobis distance of its innovation (chi-square, 2 dof, ``gate_probability``): one that
-    fails is judged a false recognition, left out and reported in ``outliers``. A false landmark among the
+    fails is judged a false recognition, left out and reported in ``outliers``, once ``min_agreeing``
+    landmarks agree. A venue map is a drawing, not a survey: the noise is ``landmark_sigma_m`` or the
+    robust spread (median) of all the landmarks' residuals, whichever is larger (re-estimated until it settles), so
+    a map distorted by 10 m does not make its true landmarks outliers. A false landmark among the
     first two would reject the true ones after it, so the filter starts from every pair (up to
     ``max_starts``) and keeps the run that accepts most landmarks (then the lowest summed NIS). The result
     carries the posterior covariance: :meth:`Similarity2D.position_std` gives how well it places any venue
@@ -47,65 +55,91 @@ class KalmanAligner(Aligner):
             3.0, gt=0, le=100, description="per-axis noise of a landmark's world position given the venue map (m)"
         )
         gate_probability: float = Field(
-            0.99, gt=0.5, lt=1, description="chi-square gate: a landmark outside it is judged a false recognition"
+            0.999, gt=0.5, lt=1, description="chi-square gate: a landmark outside it is judged a false recognition"
         )
         scale_prior_factor: float = Field(
             3.0, gt=0, le=1000, description="std of (a, b) over the scale guess (seen extent / venue extent)"
         )
         translation_prior_m: float = Field(1000.0, gt=0, le=1e6, description="std of the translation prior (m)")
         max_starts: int = Field(200, ge=1, le=100_000, description="landmark pairs the filter is started from")
+        min_agreeing: int = Field(
+            4, ge=3, le=1000, description="landmarks that must agree before any other is judged false"
+        )
         min_spread_m: float = Field(1.0, gt=0, le=1000, description="world landmarks closer than this are degenerate")
 
     def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy=None, observed_xy=None) -> Similarity2D | None:
-        from filterpy.kalman import KalmanFilter
-
         p = self.params
         map_xy, world_xy = np.asarray(map_xy, float), np.asarray(world_xy, float)
         if _refused(map_xy, world_xy, p.min_spread_m):
             return None
-        gate = float(chi2.ppf(p.gate_probability, df=2))
         s0 = self._scale_guess(map_xy, world_xy, all_map_xy, observed_xy)
+        sigma, run = p.landmark_sigma_m, None
+        for _ in range(4):  # the venue map's distortion, estimated from the residuals of the landmarks kept
+            run = self._best_run(map_xy, world_xy, sigma, s0)
+            if run is None:
+                return None
+            x, P, kept = run
+            # the median over every landmark: robust to a minority of false ones, not biased by the gate
+            err = np.linalg.norm(_apply(x, map_xy) - world_xy, axis=1)
+            robust = float(np.median(err)) / 1.1774 if len(err) >= 3 else 0.0  # Rayleigh median: 1.1774 sigma
+            new_sigma = max(p.landmark_sigma_m, robust)
+            if abs(new_sigma - sigma) < 0.05 * sigma:
+                break
+            sigma = new_sigma
+        x, P, kept = run
         n = len(map_xy)
-        starts = list(itertools.combinations(range(n), 2))[: p.max_starts]
-        best = None
-        for i, j in starts:
-            kf = KalmanFilter(dim_x=4, dim_z=2)
-            kf.x = np.zeros(4)
-            kf.P = np.diag([(p.scale_prior_factor * s0) ** 2] * 2 + [p.translation_prior_m**2] * 2)
-            kf.R = np.eye(2) * p.landmark_sigma_m**2
-            kept, nis = [i, j], 0.0
-            for k in (i, j):
-                kf.update(world_xy[k], H=similarity_jacobian(map_xy[k]))
-            for k in range(n):
-                if k in (i, j):
-                    continue
-                H = similarity_jacobian(map_xy[k])
-                y = world_xy[k] - H @ kf.x
-                S = H @ kf.P @ H.T + kf.R
-                d2 = float(y @ np.linalg.solve(S, y))
-                if d2 > gate:
-                    continue
-                kf.update(world_xy[k], H=H)
-                kept.append(k)
-                nis += d2
-            a, b = kf.x[0], kf.x[1]
-            if math.hypot(a, b) <= 1e-9:
-                continue
-            key = (len(kept), -nis)
-            if best is None or key > best[0]:
-                best = (key, kf.x.copy(), kf.P.copy(), sorted(kept))
-        if best is None:
-            return None
-        _, x, P, kept = best
+        if len(kept) < min(p.min_agreeing, n):  # too few agree to judge any of them: keep them all
+            x, P, kept = self._filter(map_xy, world_xy, sigma, s0, range(n), gate=np.inf)
         a, b, tx, ty = x
-        T = Similarity2D(math.hypot(a, b), math.atan2(b, a), (float(tx), float(ty)))
-        err = np.linalg.norm(T.apply(map_xy[kept]) - world_xy[kept], axis=1)
+        err = np.linalg.norm(_apply(x, map_xy[kept]) - world_xy[kept], axis=1)
         outliers = tuple(k for k in range(n) if k not in kept)
         if outliers:
             log.info("alignment: landmarks %s do not fit the others (false recognitions?)", list(outliers))
         return Similarity2D(
-            T.scale, T.theta, T.t, len(kept), float(np.sqrt(np.mean(err**2))), covariance=P, outliers=outliers
+            math.hypot(a, b),
+            math.atan2(b, a),
+            (float(tx), float(ty)),
+            len(kept),
+            float(np.sqrt(np.mean(err**2))),
+            covariance=P,
+            outliers=outliers,
         )
+
+    def _best_run(self, map_xy, world_xy, sigma: float, s0: float):
+        """The filter started from each landmark pair; the run that keeps most landmarks (then lowest NIS)."""
+        gate = float(chi2.ppf(self.params.gate_probability, df=2))
+        n, best = len(map_xy), None
+        for i, j in list(itertools.combinations(range(n), 2))[: self.params.max_starts]:
+            order = [i, j, *(k for k in range(n) if k not in (i, j))]
+            x, P, kept, nis = self._filter(map_xy, world_xy, sigma, s0, order, gate, with_nis=True)
+            if math.hypot(x[0], x[1]) <= 1e-9:
+                continue
+            if best is None or (len(kept), -nis) > best[0]:
+                best = ((len(kept), -nis), (x, P, sorted(kept)))
+        return None if best is None else best[1]
+
+    def _filter(self, map_xy, world_xy, sigma, s0, order, gate, with_nis=False):
+        """Fuse the landmarks in ``order``; after the first two, one whose innovation fails the gate is left out."""
+        from filterpy.kalman import KalmanFilter
+
+        p = self.params
+        kf = KalmanFilter(dim_x=4, dim_z=2)
+        kf.x = np.zeros(4)
+        kf.P = np.diag([(p.scale_prior_factor * s0) ** 2] * 2 + [p.translation_prior_m**2] * 2)
+        kf.R = np.eye(2) * sigma**2
+        kept, nis = [], 0.0
+        for k in order:
+            H = similarity_jacobian(map_xy[k])
+            if len(kept) >= 2:
+                y = world_xy[k] - H @ kf.x
+                d2 = float(y @ np.linalg.solve(H @ kf.P @ H.T + kf.R, y))
+                if d2 > gate:
+                    continue
+                nis += d2
+            kf.update(world_xy[k], H=H)
+            kept.append(k)
+        out = (kf.x.copy(), kf.P.copy(), sorted(kept))
+        return (*out, nis) if with_nis else out
 
     def _scale_guess(self, map_xy, world_xy, all_map_xy, observed_xy) -> float:
         """World metres per venue unit: the spread of what was seen over the spread of the venue map."""
