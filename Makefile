@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.sigframe-installed
 OUT ?= out
 
-.PHONY: demo test lint install clean paper-table3 paper-table4 paper-caserne soak open-world-suite
+.PHONY: demo test lint install clean paper-table3 paper-table4 paper-caserne soak open-world-suite open-world-report
 
 # Debian packages: software OpenGL for MuJoCo's headless rendering (MUJOCO_GL=osmesa).
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -48,12 +48,15 @@ paper-caserne: $(STAMP)
 	$(BIN)/sigframe run examples/explore-caserne.yaml --out $(OUT)/paper/caserne
 
 # The open-world suite (examples/open-world/): the venue map shows some shops of a mall full of others.
-# 5 methods x 7 venues x 2 start points x 3 seeds = 210 episodes: hours on 2 cores; resumable, or on Ray
-# (add --executor ray --address ADDR). Not yet measured in the README.
+# 6 methods x 7 venues x 2 start points x 3 seeds = 252 episodes: hours on 2 cores; resumable, or on Ray
+# (add --executor ray --address ADDR). `make open-world-report` reports the trials finished so far, runs none.
+SUITE := $(BIN)/sigframe bench explore examples/open-world/*.yaml --out $(OUT)/open-world --starts 2 --trials 3 \
+	--method ours --method rrt-exploration --method nearest-frontier --method beta3 --method beta15 \
+	--method ours-open-world --title "Open-world suite" --report $(OUT)/open-world/report
 open-world-suite: $(STAMP)
-	$(BIN)/sigframe bench explore examples/open-world/*.yaml --out $(OUT)/open-world --workers 2 \
-	  --starts 2 --trials 3 --method ours --method rrt-exploration --method nearest-frontier \
-	  --method beta3 --method beta15 --title "Open-world suite" --report $(OUT)/open-world/report
+	$(SUITE) --workers 2
+open-world-report: $(STAMP)
+	$(SUITE) --measured-only
 
 # One hour simulated on Grand'Place level 1: RSS and wall time per simulated minute (README, "Soak").
 soak: $(STAMP)

@@ -238,6 +238,31 @@ def test_nan_or_zero_depth_inside_a_region_is_skipped():
 # ---------------------------------------------------------------- bench
 
 
+def test_the_zoomed_second_pass_detects_again_where_the_first_left_text_like_area_without_a_box():
+    """The first pass found nothing where the probability map says text: that area is cropped with a margin,
+    enlarged (<= 3x) and detected again; what the second pass finds comes back in frame pixels."""
+    spotter = REG.build("spotter", "ppocr", zoom_regions=2, zoom_side_px=300)
+    frame = np.zeros((480, 640, 3), np.uint8)
+    prob = np.zeros((480, 640), np.float32)
+    prob[200:230, 400:480] = 0.2  # text-like, weak: no box from the first pass
+    prob[50:52, 50:52] = 0.2  # too small to zoom
+    seen = []
+
+    def detect(rgb):
+        seen.append(rgb.shape)
+        h, w = rgb.shape[:2]  # the crop: 80 x 30 px + margins, enlarged; its text in the middle
+        quad = np.array([[[w * 0.3, h * 0.4], [w * 0.7, h * 0.4], [w * 0.7, h * 0.6], [w * 0.3, h * 0.6]]])
+        return quad.astype(np.float32), np.array([0.8], np.float32), None
+
+    spotter._detect = detect
+    quads, scores = spotter._zoomed(frame, np.zeros((0, 4, 2), np.float32), prob)
+    assert len(seen) == 1 and max(seen[0][:2]) == 300  # one area, enlarged to zoom_side_px
+    x0, y0, x1, y1 = quads[0, :, 0].min(), quads[0, :, 1].min(), quads[0, :, 0].max(), quads[0, :, 1].max()
+    assert 400 <= x0 < x1 <= 480 and 195 <= y0 < y1 <= 235 and scores.tolist() == [pytest.approx(0.8)]
+    covered = np.array([[[395, 195], [485, 195], [485, 235], [395, 235]]], np.float32)  # a box is there already
+    assert len(spotter._zoomed(frame, covered, prob)[0]) == 0
+
+
 def test_bench_recall_on_a_dataset_folder(tmp_path, cli):
     from sigframe_plugins.generators import _plain_render
 
