@@ -392,6 +392,8 @@ def test_bench_explore_sweep_resumes_and_reports_crashes(tmp_path, cli):
     doc = json.loads((tmp_path / "sweep" / "results.json").read_text())
     assert [t["status"] for t in doc["trials"]] == ["cached"] * 4
     assert "| ours | " in table.split("False recognitions per episode")[1]
+    cells = (tmp_path / "sweep" / "cells.md").read_text()
+    assert "| explore-scene1 | 1 | baseline | 1 |" in cells
     # a report of what is measured of a bigger sweep runs nothing and says how much that is
     more = [a if a != "1" else "3" for a in args]  # 3 trials per start point
     res = cli(*more, "--measured-only", "--report", tmp_path / "partial")

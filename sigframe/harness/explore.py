@@ -25,6 +25,7 @@ import logging
 import os
 import statistics
 import traceback
+from collections import Counter
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -360,8 +361,41 @@ def write_report(
             for r in failed
         ]
     (out / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    (out / "cells.md").write_text(_cells_table(methods, columns, cell_trials, title), encoding="utf-8")
     _progress_figure(results, methods, columns, out / "progress.png")
     _trajectory_figure(results, methods, columns, out / "trajectories.png")
+
+
+def _cells_table(methods, columns, cell_trials, title: str) -> str:
+    """One row per venue, start point and method: what table.md says, plus how the episodes ended."""
+    lines = [
+        f"{title}, one row per cell (simulated); mean +/- std over its n trials",
+        "",
+        "| venue | start | method | n | landmarks found | false recognitions (wrong recognitions in all n: "
+        "off-map / confusions) "
+        "| time per sign (s) | floor explored | stops |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for v, k in columns:
+        for m in methods:
+            ok = [r["metrics"] for r in cell_trials(m, v, k)]
+            if not ok:
+                continue
+            stops = Counter(
+                f"{x['stop_reason']}" + (f" at {x['sim_time_s']:.0f} s" if x["stop_reason"] != "time_limit" else "")
+                for x in ok
+            )
+            explored = [x["explored_fraction"] for x in ok if x.get("explored_fraction") is not None]
+            lines.append(
+                f"| {v} | {k} | {m} | {len(ok)} | {_mean_std([x['signs_recognized'] for x in ok])} / "
+                f"{ok[0]['signs_total']} | {_mean_std([x['false_recognitions'] for x in ok])} "
+                f"({sum(x.get('false_off_map', 0) for x in ok)} / {sum(x.get('false_confusions', 0) for x in ok)}) "
+                f"| {_mean_std([x['time_per_sign_s'] for x in ok if x['time_per_sign_s'] is not None])} "
+                f"| {_mean_std([100 * e for e in explored])}% | "
+                + ", ".join(f"{n}x {reason}" if n > 1 else reason for reason, n in stops.items())
+                + " |"
+            )
+    return "\n".join(lines) + "\n"
 
 
 def _progress_figure(results, methods, columns, path: Path) -> None:
