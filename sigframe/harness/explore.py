@@ -22,6 +22,7 @@ import dataclasses
 import hashlib
 import json
 import logging
+import math
 import os
 import statistics
 import traceback
@@ -405,8 +406,12 @@ def _progress_figure(results, methods, columns, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(columns), figsize=(4.6 * len(columns), 3.8), dpi=110, squeeze=False)
-    for ax, (venue, start) in zip(axes[0], columns):
+    ncols = min(4, len(columns))  # a grid of panels: a wide suite stays readable
+    nrows = math.ceil(len(columns) / ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 3.8 * nrows), dpi=110, squeeze=False)
+    for ax in axes.flat[len(columns) :]:
+        ax.set_visible(False)
+    for ax, (venue, start) in zip(axes.flat, columns):
         here = [r for r in results if r["venue"] == venue and r["start"] == start and "metrics" in r]
         horizon = max((r["metrics"]["sim_time_s"] for r in here), default=1.0)
         grid = [horizon * i / 300 for i in range(301)]
@@ -424,9 +429,10 @@ def _progress_figure(results, methods, columns, path: Path) -> None:
         ax.set_title(f"{venue}, start {start}", fontsize=10)
         ax.set_xlabel("simulated time (s)")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("signs covered (mean over trials)")
-    if axes[0][-1].get_legend_handles_labels()[0]:
-        axes[0][-1].legend(fontsize=7, loc="lower right")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=6, loc="upper left")
+    for row in axes:
+        row[0].set_ylabel("signs covered (mean over trials)")
     fig.suptitle("Exploration progress (simulated)", fontsize=11)
     fig.tight_layout()
     fig.savefig(path)
