@@ -317,6 +317,19 @@ def test_bench_recall_open_set_accounting_on_a_hand_made_set(tmp_path, cli):
     assert (tmp_path / "out" / "open_set.png").exists()
 
 
+def test_a_protocol_view_with_its_sign_mostly_hidden_is_no_view_of_it():
+    from types import SimpleNamespace
+
+    from sigframe.harness.recall import _mostly_unoccluded
+
+    sign = SimpleNamespace(id="sign_S001")
+    box = (100.0, 100.0, 200.0, 150.0)  # 5000 px
+    seen = SimpleNamespace(visible_signs=lambda: {"sign_S001": 3000})
+    hidden = SimpleNamespace(visible_signs=lambda: {"sign_S001": 400, "sign_S002": 9000})
+    assert _mostly_unoccluded(seen, sign, box) and not _mostly_unoccluded(hidden, sign, box)
+    assert _mostly_unoccluded(SimpleNamespace(), sign, box)  # an environment that cannot say: kept
+
+
 def test_open_set_rates_and_operating_curve():
     from sigframe.harness.recall import open_set_rates, operating_curve
 

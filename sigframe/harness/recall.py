@@ -6,7 +6,8 @@ distinct texts). Rows whose text is not a candidate are shops off the map (open
 set). Without ``--dataset`` the paper's protocol is rendered in the simulated
 mall: N shops on the map and N off it (names from the open-world pool, hard
 negatives of the map's names included) x 5 views spread over 2-12 m and
-0-70 deg, with pedestrians (occlusion) and distractor text.
+0-70 deg, with pedestrians (occlusion) and distractor text; a view where a
+wall, a corner or a person hides most of the sign is drawn again.
 
 A view of a shop on the map counts for recall@k when its name is among the top
 k and its score is >= gamma_recall. A view of a shop off the map is a false
@@ -40,6 +41,10 @@ from ..types import TextRegion
 
 log = logging.getLogger(__name__)
 
+_CALIBRATED = {  # open set: a calibrated probability, accepted at 0.5
+    "name": "retrieval",
+    "params": {"evidence": "visual+chars", "string_weight": 0.3, "calibrated": True, "gamma_recall": 0.5},
+}
 # The methods of Table II as config sections; `--config FILE` adds others.
 DEFAULT_METHODS: dict[str, dict[str, Any]] = {
     "OCR + edit distance": {"recognizer": {"name": "ocr-edit"}},
@@ -53,20 +58,11 @@ DEFAULT_METHODS: dict[str, dict[str, Any]] = {
         "generator": {"name": "synth"},
         "recognizer": {"name": "retrieval", "params": {"evidence": "visual+chars", "string_weight": 0.3}},
     },
-    "SynthRR + chars + string, calibrated (open set)": {
-        "generator": {"name": "synth"},
-        "recognizer": {
-            "name": "retrieval",
-            "params": {"evidence": "visual+chars", "string_weight": 0.3, "calibrated": True, "gamma_recall": 0.5},
-        },
-    },
+    "SynthRR + chars + string, calibrated (open set)": {"generator": {"name": "synth"}, "recognizer": _CALIBRATED},
     "the same + zoomed second pass": {
         "spotter": {"name": "ppocr", "params": {"zoom_regions": 3}},
         "generator": {"name": "synth"},
-        "recognizer": {
-            "name": "retrieval",
-            "params": {"evidence": "visual+chars", "string_weight": 0.3, "calibrated": True, "gamma_recall": 0.5},
-        },
+        "recognizer": _CALIBRATED,
     },
 }
 
@@ -205,12 +201,22 @@ def _views_of(env, sign, count: int, rng: np.random.Generator, out: Path, tries:
         except InputError:
             continue
         box = _project_box(sign, obs)
-        if box is None:
+        if box is None or not _mostly_unoccluded(env, sign, box):
             continue
         name = f"{sign.shop_id}_{len(rows)}.png"
         Image.fromarray(obs.rgb).save(out / name)
         rows.append([name, sign.text, *[round(v, 1) for v in box], round(dist, 2), round(abs(angle), 1)])
     return rows
+
+
+def _mostly_unoccluded(env, sign, box, min_share: float = 0.25) -> bool:
+    """The sign's pixels in the segmentation cover at least ``min_share`` of its image box (a corner, a wall or a
+    pedestrian hiding most of it makes it no view of the sign); True where the environment cannot say."""
+    visible = getattr(env, "visible_signs", None)
+    if visible is None:
+        return True
+    x0, y0, x1, y1 = box
+    return visible().get(sign.id, 0) >= min_share * (x1 - x0) * (y1 - y0)
 
 
 def _project_box(sign, obs, min_inside: float = 0.6):
