@@ -115,14 +115,14 @@ class RetrievalRecognizer(Recognizer):
             raise RuntimeError("call prepare() before rank()")
         names = restrict(self.pool.names, candidates)
         scorer = _Scorer(self.pool, self.background_pool, self.params)
-        if self.background_pool is None and self.calibration is None:
-            raw = scorer.scores(self.pool, evidence)
-            return top_k({n: raw[n] for n in names}, len(names))
-        features = scorer.features(evidence)
         if self.calibration is not None:
+            features = scorer.features(evidence)
             return top_k({n: self.calibration.probability(*features[n]) for n in names}, len(names))
-        beaten = scorer.best_background(evidence)
-        return top_k({n: features[n][0] for n in names if features[n][0] > beaten}, len(names))
+        raw = scorer.scores(self.pool, evidence, names)
+        if self.background_pool is not None:  # a map name that loses to a background name is no match
+            beaten = scorer.best_background(evidence)
+            raw = {n: s for n, s in raw.items() if s > beaten}
+        return top_k(raw, len(names))
 
 
 class _Scorer:
@@ -131,10 +131,12 @@ class _Scorer:
     def __init__(self, pool: PriorPool, background: PriorPool | None, params: RetrievalRecognizer.Params) -> None:
         self.pool, self.background, self.params = pool, background, params
 
-    def scores(self, pool: PriorPool, evidence: TextEvidence) -> dict[str, float]:
+    def scores(self, pool: PriorPool, evidence: TextEvidence, names: Sequence[str] | None = None) -> dict[str, float]:
+        """Raw scores of ``names`` (default: every name of ``pool``)."""
         p = self.params
         out = {}
-        for name, entry in pool.entries.items():
+        for name in pool.entries if names is None else names:
+            entry = pool.entries[name]
             visual = float(np.max(entry.features @ evidence.feature))
             if p.evidence == "visual" or evidence.char_probs is None:
                 s = visual
