@@ -346,6 +346,11 @@ def _jsonable(v):
     raise TypeError(type(v))
 
 
+def fold_name(name: str) -> str:
+    """A shop name as names are told apart: without spaces, case folded ("Circle K" = "circlek")."""
+    return "".join(name.split()).casefold()
+
+
 def top_k(scores: dict[str, float], k: int) -> list[Match]:
     return [Match(n, s) for n, s in sorted(scores.items(), key=lambda kv: -kv[1])[:k]]
 

@@ -10,14 +10,13 @@ from PIL import Image
 
 from sigframe import default_registry
 from sigframe.errors import InputError
-from sigframe.signage import TextEvidence
+from sigframe.signage import TextEvidence, fold_name
 from sigframe_plugins.recognizers.open_set import (
     BACKGROUND_FILE,
     Calibration,
     background_names,
     camera_like,
     fit_calibration,
-    fold,
     read_names_file,
 )
 
@@ -31,8 +30,8 @@ def test_the_background_list_is_multilingual_and_never_a_simulated_worlds_name()
     assert len(names) >= 300
     assert any(any(ord(c) > 0x2E80 for c in n) for n in names) and any(n.isascii() for n in names)
     pool = name_pool()
-    world = {fold(n) for n in pool["cjk"] + pool["latin"]}
-    assert not world & {fold(n) for n in names}
+    world = {fold_name(n) for n in pool["cjk"] + pool["latin"]}
+    assert not world & {fold_name(n) for n in names}
 
 
 def test_background_names_leave_out_names_close_to_the_map():

@@ -24,16 +24,12 @@ import numpy as np
 from rapidfuzz.distance import Levenshtein
 
 from sigframe.errors import InputError
-from sigframe.signage import TextEvidence
+from sigframe.signage import TextEvidence, fold_name
 
 log = logging.getLogger(__name__)
 
 BACKGROUND_FILE = Path(__file__).parent / "data" / "background_names.txt"
 FIT_VERSION = 2  # bump when the fitting data or features change: cached fits are keyed by it
-
-
-def fold(text: str) -> str:
-    return "".join(text.split()).casefold()
 
 
 def read_names_file(path: Path) -> list[str]:
@@ -52,10 +48,15 @@ def read_names_file(path: Path) -> list[str]:
 def background_names(path: Path, count: int, exclude: Sequence[str], seed: int = 0) -> list[str]:
     """``count`` names of the list at ``path`` (seeded order), none equal or close to a name of ``exclude``:
     a background name that reads almost like a landmark (edit similarity >= 0.8) would reject its true views."""
-    taken = [fold(n) for n in exclude]
-    pool = [n for n in read_names_file(path) if all(Levenshtein.normalized_similarity(fold(n), t) < 0.8 for t in taken)]
+    pool = far_from(read_names_file(path), exclude)
     order = np.random.default_rng([seed, 0xB6]).permutation(len(pool))
     return [pool[i] for i in order[:count]]
+
+
+def far_from(names: Sequence[str], exclude: Sequence[str], similar: float = 0.8) -> list[str]:
+    """``names`` less those within edit similarity ``similar`` of a name of ``exclude`` (spaces and case aside)."""
+    taken = [fold_name(n) for n in exclude]
+    return [n for n in names if all(Levenshtein.normalized_similarity(fold_name(n), t) < similar for t in taken)]
 
 
 @dataclass(frozen=True)
@@ -147,8 +148,7 @@ def fit_calibration(
     on_map, others, rest = order[:map_size], order[map_size : 2 * map_size], order[2 * map_size :]
     words = [w for n in rest for w in n.split() if w.isascii() and len(w) > 2] or ["Express"]
     off_map = others[: map_size // 2] + [hard_negative(n, rng, words) for n in on_map[: map_size - map_size // 2]]
-    taken = [fold(n) for n in on_map + off_map]
-    background = [n for n in rest if all(Levenshtein.normalized_similarity(fold(n), t) < 0.8 for t in taken)]
+    background = far_from(rest, on_map + off_map)
     scorer = make_scorer(on_map, background[:background_count])
     X, y = [], []
     for name in on_map + off_map:

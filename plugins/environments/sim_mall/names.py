@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from sigframe.signage import fold_name
+
 _LATIN_ONSETS = [
     "b",
     "br",
@@ -132,12 +134,12 @@ def offmap_names(
     ``hard`` of them (default: about one per two landmarks) are hard negatives of the landmarks; the rest come
     from the pool, ``cjk_share`` of them CJK, then from the seeded syllable generator once the pool runs out."""
     pool = pool or name_pool()
-    taken = {_fold(x) for x in landmarks}
+    taken = {fold_name(x) for x in landmarks}
     out: list[str] = []
 
     def add(name: str) -> None:
-        if _fold(name) not in taken and len(out) < n:
-            taken.add(_fold(name))
+        if fold_name(name) not in taken and len(out) < n:
+            taken.add(fold_name(name))
             out.append(name)
 
     hard = max(1, len(landmarks) // 2) if hard is None else hard
@@ -151,7 +153,3 @@ def offmap_names(
     while len(out) < n:
         add(latin_name(rng) if rng.random() > cjk_share else cjk_name(rng))
     return [str(name) for name in rng.permutation(out)]
-
-
-def _fold(name: str) -> str:
-    return "".join(name.split()).casefold()
