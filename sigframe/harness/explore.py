@@ -111,9 +111,9 @@ def run_trial(trial: Trial) -> dict[str, Any]:
     from ..config import load_config
     from .run import run_episode
 
-    cached = finished_metrics(trial.out)
+    cached = _cached_result(trial)
     if cached is not None:
-        return {**trial.key, "status": "cached", "metrics": cached, "oracle": _read_json(trial.out / "oracle.json")}
+        return cached
     trial.out.mkdir(parents=True, exist_ok=True)
     try:
         cfg = load_config(trial.config, trial.episode_overrides())
@@ -191,16 +191,17 @@ def _read_json(path: Path):
     return json.loads(path.read_text(encoding="utf-8")) if path.exists() else None
 
 
+def _cached_result(trial: Trial) -> dict[str, Any] | None:
+    """A finished trial's result as a sweep reports it, from its folder; None if it has not finished."""
+    metrics = finished_metrics(trial.out)
+    if metrics is None:
+        return None
+    return {**trial.key, "status": "cached", "metrics": metrics, "oracle": _read_json(trial.out / "oracle.json")}
+
+
 def measured_trials(plan: list[Trial]) -> list[dict[str, Any]]:
     """The finished trials of a plan, run none: a report of the cells measured so far."""
-    out = []
-    for trial in plan:
-        metrics = finished_metrics(trial.out)
-        if metrics is not None:
-            out.append(
-                {**trial.key, "status": "cached", "metrics": metrics, "oracle": _read_json(trial.out / "oracle.json")}
-            )
-    return out
+    return [r for r in map(_cached_result, plan) if r is not None]
 
 
 def run_sweep(
