@@ -38,6 +38,12 @@ class Similarity2D:
         return self.scale * xy @ R.T + np.asarray(self.t)
 
     @classmethod
+    def from_linear(cls, x, **fit) -> Similarity2D:
+        """The similarity of (a, b, tx, ty) = (scale cos theta, scale sin theta, t); ``fit``: inliers, rms, ..."""
+        a, b, tx, ty = (float(v) for v in x)
+        return cls(math.hypot(a, b), math.atan2(b, a), (tx, ty), **fit)
+
+    @classmethod
     def from_two(cls, a: np.ndarray, b: np.ndarray) -> Similarity2D | None:
         """Exact similarity mapping two map points a[0], a[1] onto b[0], b[1]."""
         da, db = a[1] - a[0], b[1] - b[0]

@@ -20,11 +20,6 @@ from . import _refused
 log = logging.getLogger(__name__)
 
 
-def _apply(x: np.ndarray, map_xy: np.ndarray) -> np.ndarray:
-    a, b, tx, ty = x
-    return map_xy @ np.array([[a, -b], [b, a]]).T + (tx, ty)
-
-
 class KalmanAligner(Aligner):
     """The venue-map-to-world similarity tracked by a Kalman filter as landmarks arrive (paper IV-C's alignment,
     with its uncertainty; filterpy).
@@ -73,14 +68,13 @@ class KalmanAligner(Aligner):
         if _refused(map_xy, world_xy, p.min_spread_m):
             return None
         s0 = self._scale_guess(map_xy, world_xy, all_map_xy, observed_xy)
-        sigma, run = p.landmark_sigma_m, None
-        for _ in range(4):  # the venue map's distortion, estimated from the residuals of the landmarks kept
+        sigma = p.landmark_sigma_m
+        for _ in range(4):  # the venue map's distortion, estimated from the residuals until it settles
             run = self._best_run(map_xy, world_xy, sigma, s0)
             if run is None:
                 return None
-            x, P, kept = run
             # the median over every landmark: robust to a minority of false ones, not biased by the gate
-            err = np.linalg.norm(_apply(x, map_xy) - world_xy, axis=1)
+            err = np.linalg.norm(Similarity2D.from_linear(run[0]).apply(map_xy) - world_xy, axis=1)
             robust = float(np.median(err)) / 1.1774 if len(err) >= 3 else 0.0  # Rayleigh median: 1.1774 sigma
             new_sigma = max(p.landmark_sigma_m, robust)
             if abs(new_sigma - sigma) < 0.05 * sigma:
@@ -90,26 +84,19 @@ class KalmanAligner(Aligner):
         n = len(map_xy)
         if len(kept) < min(p.min_agreeing, n):  # too few agree to judge any of them: keep them all
             x, P, kept = self._filter(map_xy, world_xy, sigma, s0, range(n), gate=np.inf)
-        a, b, tx, ty = x
-        err = np.linalg.norm(_apply(x, map_xy[kept]) - world_xy[kept], axis=1)
+        err = np.linalg.norm(Similarity2D.from_linear(x).apply(map_xy[kept]) - world_xy[kept], axis=1)
         outliers = tuple(k for k in range(n) if k not in kept)
         if outliers:
             log.info("alignment: landmarks %s do not fit the others (false recognitions?)", list(outliers))
-        return Similarity2D(
-            math.hypot(a, b),
-            math.atan2(b, a),
-            (float(tx), float(ty)),
-            len(kept),
-            float(np.sqrt(np.mean(err**2))),
-            covariance=P,
-            outliers=outliers,
+        return Similarity2D.from_linear(
+            x, inliers=len(kept), rms=float(np.sqrt(np.mean(err**2))), covariance=P, outliers=outliers
         )
 
     def _best_run(self, map_xy, world_xy, sigma: float, s0: float):
         """The filter started from each landmark pair; the run that keeps most landmarks (then lowest NIS)."""
         gate = float(chi2.ppf(self.params.gate_probability, df=2))
         n, best = len(map_xy), None
-        for i, j in list(itertools.combinations(range(n), 2))[: self.params.max_starts]:
+        for i, j in itertools.islice(itertools.combinations(range(n), 2), self.params.max_starts):
             order = [i, j, *(k for k in range(n) if k not in (i, j))]
             x, P, kept, nis = self._filter(map_xy, world_xy, sigma, s0, order, gate, with_nis=True)
             if math.hypot(x[0], x[1]) <= 1e-9:
