@@ -263,19 +263,27 @@ def test_the_zoomed_second_pass_detects_again_where_the_first_left_text_like_are
     assert len(spotter._zoomed(frame, covered, prob)[0]) == 0
 
 
-def test_bench_recall_on_a_dataset_folder(tmp_path, cli):
+def _sign_dataset(folder: Path, texts: list[str], left: int) -> None:
+    """A recognition dataset of plain renders of ``texts``, one a frame at x = ``left``, with their boxes, and a
+    names.txt of three of them and a CJK name."""
+    from PIL import Image
+
     from sigframe_plugins.generators import _plain_render
 
     rows = []
-    for k, name in enumerate(["Briketenia", "CHIMAC", "Circle K"]):
+    for k, name in enumerate(texts):
         img = _plain_render(name, 48, fg=(250, 250, 250), bg=(30, 60, 90))
-        canvas = __import__("PIL.Image", fromlist=["Image"]).new("RGB", (640, 480), (200, 200, 200))
-        canvas.paste(img, (100, 150))
-        canvas.save(tmp_path / f"v{k}.png")
-        rows.append([f"v{k}.png", name, 100, 150, 100 + img.size[0], 150 + img.size[1]])
-    with (tmp_path / "labels.csv").open("w", newline="") as fh:
+        canvas = Image.new("RGB", (640, 480), (200, 200, 200))
+        canvas.paste(img, (left, 150))
+        canvas.save(folder / f"v{k}.png")
+        rows.append([f"v{k}.png", name, left, 150, left + img.size[0], 150 + img.size[1]])
+    with (folder / "labels.csv").open("w", newline="") as fh:
         csv.writer(fh).writerows([["file", "text", "x0", "y0", "x1", "y1"], *rows])
-    (tmp_path / "names.txt").write_text("Briketenia\nCHIMAC\nCircle K\n梨满園\n", encoding="utf-8")
+    (folder / "names.txt").write_text("Briketenia\nCHIMAC\nCircle K\n梨满園\n", encoding="utf-8")
+
+
+def test_bench_recall_on_a_dataset_folder(tmp_path, cli):
+    _sign_dataset(tmp_path, ["Briketenia", "CHIMAC", "Circle K"], left=100)
     cfg = tmp_path / "font.yaml"
     cfg.write_text("spotter: {name: ppocr}\ngenerator: {name: font}\nrecognizer: {name: retrieval}\n")
     res = cli("bench", "recall", "--dataset", tmp_path, "--config", cfg, "--out", tmp_path / "out")
@@ -291,21 +299,7 @@ def test_bench_recall_open_set_accounting_on_a_hand_made_set(tmp_path, cli):
     """Rows whose text is not in names.txt are shops off the map: recall is over the others, false_accept over
     them. OCR + edit distance at gamma 0.8 reads these plain renders exactly, so the answer is known: every
     landmark found; of the off-map shops only 'Circle X' (edit similarity 6/7 to 'Circle K') is accepted."""
-    from PIL import Image
-
-    from sigframe_plugins.generators import _plain_render
-
-    rows = []
-    texts = ["Briketenia", "CHIMAC", "Circle K", "Zarkon Tea", "CHIMAC Express", "Circle X"]
-    for k, name in enumerate(texts):
-        img = _plain_render(name, 48, fg=(250, 250, 250), bg=(30, 60, 90))
-        canvas = Image.new("RGB", (640, 480), (200, 200, 200))
-        canvas.paste(img, (60, 150))
-        canvas.save(tmp_path / f"v{k}.png")
-        rows.append([f"v{k}.png", name, 60, 150, 60 + img.size[0], 150 + img.size[1]])
-    with (tmp_path / "labels.csv").open("w", newline="") as fh:
-        csv.writer(fh).writerows([["file", "text", "x0", "y0", "x1", "y1"], *rows])
-    (tmp_path / "names.txt").write_text("Briketenia\nCHIMAC\nCircle K\n梨满園\n", encoding="utf-8")
+    _sign_dataset(tmp_path, ["Briketenia", "CHIMAC", "Circle K", "Zarkon Tea", "CHIMAC Express", "Circle X"], left=60)
     cfg = tmp_path / "ocr.yaml"
     cfg.write_text("spotter: {name: ppocr}\nrecognizer: {name: ocr-edit, params: {gamma_recall: 0.8}}\n")
     res = cli("bench", "recall", "--dataset", tmp_path, "--config", cfg, "--out", tmp_path / "out")
