@@ -395,9 +395,9 @@ def write_report(results: dict[str, Any], dataset: dict[str, Any], out: Path) ->
         "|---|---|---|---|---|---|---|",
     ]
     for label, r in results.items():
-        fa = "-" if r["false_accept"] is None else f"{100 * r['false_accept']:.1f}%"
         lines.append(
-            f"| {label} | {_percent(r['recall@1'])} | {_percent(r['recall@2'])} | {fa} | {r['gamma_recall']:g} "
+            f"| {label} | {_percent(r['recall@1'])} | {_percent(r['recall@2'])} | {_percent(r['false_accept'])} "
+            f"| {r['gamma_recall']:g} "
             f"| {r['prior_build_s']:.1f} | {r['fps']} |"
         )
     (out / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
