@@ -155,7 +155,7 @@ class PPOCRSpotter(Spotter):
         """Boxes found by detecting again, enlarged, inside text-like areas the first pass left without a box."""
         p = self.params
         found_q, found_s = [np.zeros((0, 4, 2), np.float32)], [np.zeros(0, np.float32)]
-        if prob is None or p.zoom_regions == 0:
+        if prob is None:
             return found_q[0], found_s[0]
         H, W = rgb.shape[:2]
         prob = cv2.resize(prob, (W, H))
