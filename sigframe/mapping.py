@@ -101,6 +101,17 @@ class OccupancyGrid:
         c0, c1 = max(0, c0 - margin_cells), min(self.shape[1], c1 + margin_cells)
         return slice(r0, r1), slice(c0, c1)
 
+    def padded(self, rows: tuple[int, int], cols: tuple[int, int]) -> OccupancyGrid:
+        """The grid with ``rows`` (below, above) and ``cols`` (left, right) unknown cells added on its sides:
+        a map that outgrows its first extent keeps every cell at its world position."""
+        (rb, ra), (cb, ca) = rows, cols
+        box = self.known_box
+        if box is not None:
+            box = (box[0] + rb, box[1] + rb, box[2] + cb, box[3] + cb)
+        origin = (self.origin[0] - cb * self.resolution, self.origin[1] - rb * self.resolution)
+        log_odds = np.pad(self.log_odds, ((rb, ra), (cb, ca)))
+        return OccupancyGrid(origin, self.resolution, log_odds, self.free_below, self.occupied_above, box)
+
     def crop(self, window: tuple[slice, slice]) -> OccupancyGrid:
         """A view of the grid inside ``window`` (shares memory), with its own origin."""
         rs, cs = window

@@ -81,6 +81,47 @@ def test_mapper_builds_free_and_occupied_and_drops_moving_points():
     assert g.known_window() == kept and kept[0].stop - kept[0].start < g.shape[0]
 
 
+def corridor_scan(t: float, x: float):
+    """A LiDAR scan at (x, 0) in an endless 6 m wide corridor along x (walls at y = -3 and 3)."""
+    from sigframe.types import CameraIntrinsics, Observation
+
+    along = np.arange(-24.0, 24.0, 0.1)
+    wall = np.concatenate([np.stack([along, np.full_like(along, s), np.zeros_like(along)], 1) for s in (-3.0, 3.0)])
+    ax, ay = np.meshgrid(along, np.arange(-2.8, 2.9, 0.4))
+    floor = np.stack([ax.ravel(), ay.ravel(), np.full(ax.size, -0.9)], 1)
+    wall = np.concatenate([wall, floor])
+    T = np.eye(4)
+    T[0, 3], T[2, 3] = x, 0.9
+    K = CameraIntrinsics.from_hfov(64, 48, 70)
+    return Observation(t, Pose2D(x, 0, 0), None, None, K, np.eye(4), wall.astype(np.float32), T)
+
+
+def test_the_map_grows_past_its_first_extent_and_keeps_what_it_knew():
+    """A venue longer than the map's first extent (or a start near its end) must not end the map there:
+    the robot would see no frontier past the edge and report `explored` with the rest unseen."""
+    mapper = REG.build("mapper", "occupancy", extent_m=30, grow_m=20)
+    for t in (0.0, 0.1):  # two scans: an obstacle counts once a second scan sees it too
+        mapper.integrate(corridor_scan(t, 0.0))
+    first = mapper.grid
+    assert first.state_at((0.0, 3.02)) == OCCUPIED and first.state_at((5.0, 0.0)) == FREE
+    for k, x in enumerate(np.arange(0.0, 80.0, 2.0)):
+        mapper.integrate(corridor_scan(1.0 + k, float(x)))
+    g = mapper.grid
+    assert g.origin[0] < -20 and g.origin[0] + g.shape[1] * g.resolution > 100  # grown on both sides of x
+    assert g.state_at((0.0, 3.02)) == OCCUPIED and g.state_at((5.0, 0.0)) == FREE  # where they were
+    assert g.state_at((75.0, 3.02)) == OCCUPIED and g.state_at((95.0, 0.0)) == FREE
+    fronts = REG.build("frontier_detector", "grid").detect(g, Pose2D(78.0, 0.0, 0.0))
+    assert any(f.xy[0] > 95 for f in fronts)  # the corridor goes on: a frontier at its mapped end
+    kept = g.known_window()
+    g.known_box = None
+    assert g.known_window() == kept  # the known box moved with the cells
+
+    fixed = REG.build("mapper", "occupancy", extent_m=30, grow_m=0)
+    for k, x in enumerate(np.arange(0.0, 40.0, 2.0)):
+        fixed.integrate(corridor_scan(float(k), float(x)))
+    assert fixed.grid.shape == (300, 300)  # 30 m at 0.1 m
+
+
 def test_viewpoint_placement():
     g = room_grid()
     pose = place_viewpoint(np.array([9.8, 5.0, 3.0]), np.array([-1.0, 0.0]), g, 3.0)

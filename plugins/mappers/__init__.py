@@ -31,6 +31,13 @@ class LogOddsMapper(Mapper):
     class Params(Params):
         resolution: float = Field(0.1, gt=0.01, le=1.0, description="cell size (m)")
         extent_m: float = Field(260.0, gt=10, le=5000, description="side of the square map around the start")
+        grow_m: float = Field(
+            60.0,
+            ge=0,
+            le=5000,
+            description="when a scan reaches past the map's edge the map grows by at least this much on that side "
+            "(a venue larger than extent_m, or a start near its end); 0: the map keeps its first extent",
+        )
         z_min: float = Field(0.15, ge=-5, le=5, description="lowest obstacle height above the floor (m)")
         z_max: float = Field(2.0, ge=-5, le=20, description="highest obstacle height: the robot's clearance (m)")
         max_range_m: float = Field(25.0, gt=0, le=300, description="range used for mapping")
@@ -73,7 +80,6 @@ class LogOddsMapper(Mapper):
         h = world[:, 2] - floor_z
         obstacle = ok & (h > p.z_min) & (h < p.z_max)
         ground = ok & (h <= p.z_min)
-        grid = self._grid
         az = ((np.arctan2(rel[:, 1], rel[:, 0]) + math.pi) / (2 * math.pi) * p.azimuth_bins).astype(
             int
         ) % p.azimuth_bins
@@ -89,9 +95,10 @@ class LogOddsMapper(Mapper):
         keep = S < carve[:, None]
         fx = origin[0] + (S * np.cos(A))[keep]
         fy = origin[1] + (S * np.sin(A))[keep]
-        # work in the window the scan can reach (the grid is up to 260 m square: whole-grid
+        # work in the window the scan can reach (the grid is hundreds of metres square: whole-grid
         # masks cost more than the scan itself)
         reach_cells = int(math.ceil(p.max_range_m / p.resolution)) + 2
+        grid = self._grow_to_reach(origin[:2], reach_cells)
         oc = grid.to_cell(origin[None, :2])[0]
         r0, c0 = max(0, oc[0] - reach_cells), max(0, oc[1] - reach_cells)
         r1, c1 = min(grid.shape[0], oc[0] + reach_cells + 1), min(grid.shape[1], oc[1] + reach_cells + 1)
@@ -118,6 +125,24 @@ class LogOddsMapper(Mapper):
             self._prev_hits = np.argwhere(hits) + (r0, c0)
             hits = static
         self._update(np.argwhere(hits) + (r0, c0), p.l_occ)
+
+    def _grow_to_reach(self, xy: np.ndarray, reach_cells: int) -> OccupancyGrid:
+        """Pad the grid where the scan from ``xy`` would reach past its edge (by at least ``grow_m``)."""
+        grid, step = self._grid, int(math.ceil(self.params.grow_m / self.params.resolution))
+        if not step:
+            return grid
+        cell = grid.to_cell(xy[None])[0]
+        rows, cols = grid.shape
+
+        def pad(short: int) -> int:
+            return max(step, short) if short > 0 else 0
+
+        before = (pad(reach_cells - cell[0]), pad(reach_cells - cell[1]))
+        after = (pad(cell[0] + reach_cells + 1 - rows), pad(cell[1] + reach_cells + 1 - cols))
+        if any(before) or any(after):
+            self._grid = grid.padded((before[0], after[0]), (before[1], after[1]))
+            self._prev_hits = self._prev_hits + np.array(before)
+        return self._grid
 
     def _update(self, cells: np.ndarray, value: float) -> None:
         grid = self._grid
