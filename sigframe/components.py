@@ -224,6 +224,19 @@ class Planner(Component, abc.ABC):
     ) -> Goal | None:
         """The candidate with the highest utility; None when there is none."""
 
+    def select_under_uncertainty(
+        self,
+        pose: Pose2D,
+        frontiers: Sequence[Frontier],
+        viewpoints: Sequence[Viewpoint],
+        subgoal_xy: np.ndarray | None,
+        subgoal_std_m: float | None,
+    ) -> Goal | None:
+        """:meth:`select`, told how uncertain the subgoal is: the standard deviation (m) of where the aligned
+        venue map puts it (None: no estimate). What the agent calls; the default ignores the uncertainty,
+        so a planner that implements only :meth:`select` keeps working."""
+        return self.select(pose, frontiers, viewpoints, subgoal_xy)
+
     def progress_utility(self, metres: float) -> float:
         """Utility a goal has gained by the robot getting ``metres`` closer to it (goal commitment).
 

@@ -78,6 +78,21 @@ class RunSection(BaseModel):
         description="a next landmark not recognised this long after the robot came within control.subgoal_near_m of "
         "where the aligned map puts it is passed over until the rest of the route is done (null: never)",
     )
+    subgoal_retire_seen: float | None = Field(
+        None,
+        gt=0,
+        le=1,
+        description="retire the next landmark once this share of the walls within control.subgoal_seen_radius_m "
+        "of its predicted place has been in the camera's view (control.read_range_m) and no sign of it was "
+        "read; it comes back when the alignment moves its place by more than that radius (null: never)",
+    )
+    revisit_min_score: float | None = Field(
+        None,
+        ge=-1,
+        le=1,
+        description="once no frontier is left, text instances scoring this much (below viewpoint_min_score) get "
+        "viewpoints too: seen-but-unread signs are looked at again before the search ends explored (null: never)",
+    )
     subgoal_max_std_m: float | None = Field(
         None,
         gt=0,
@@ -140,6 +155,24 @@ class ControlSection(BaseModel):
         le=2,
         description="a goal with no path at run.safety_margin_m is planned again keeping only this much more than "
         "the robot radius from walls (narrow passages, noisy walls); null: never",
+    )
+    read_range_m: float = Field(
+        8.0,
+        gt=0,
+        le=100,
+        description="walls the camera saw from within this range count as looked at (run.subgoal_retire_seen)",
+    )
+    subgoal_seen_radius_m: float = Field(
+        5.0,
+        gt=0,
+        le=100,
+        description="the walls within this of the next landmark's predicted place are where its sign would be",
+    )
+    subgoal_seen_min_walls_m: float = Field(
+        2.0,
+        gt=0,
+        le=1000,
+        description="a predicted place with less wall mapped around it than this (m of wall cells) is not seen yet",
     )
     subgoal_near_m: float = Field(
         8.0,

@@ -12,6 +12,7 @@ import pytest
 
 from sigframe import default_registry
 from sigframe.agent import place_viewpoint
+from sigframe.agent.coverage import CameraCoverage
 from sigframe.alignment import Similarity2D, venue_to_right_handed
 from sigframe.mapping import FREE, OCCUPIED, OccupancyGrid
 from sigframe.types import Frontier, Pose2D, Viewpoint
@@ -583,7 +584,8 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent.parts = SimpleNamespace(recognizer=SimpleNamespace(params=SimpleNamespace(h=1)))
     agent.venue, agent.route, agent.venue_xy = venue, route, venue_xy
     agent.alignment, agent.last_id, agent.found, agent.subgoals = None, None, {}, []
-    agent._passed, agent._near_since = set(), {}
+    agent._passed, agent._near_since, agent.retired = {}, {}, []
+    agent.coverage = CameraCoverage(agent.control.read_range_m)
     return agent
 
 
@@ -631,6 +633,86 @@ def test_an_unrecognisable_next_landmark_is_passed_over_then_revisited():
     # once the rest of the route is found, L2 comes back
     assert _subgoal(agent, "L4", {"L0", "L1", "L3", "L4"}, T, at_l2, 200.0) == pytest.approx([20.0, 0.0])
     assert [s[1] for s in agent.subgoals] == ["L2", "L3", "L2"]
+
+
+def _corridor_grid() -> OccupancyGrid:
+    """A mapped corridor along x from 0 to 50 m, 6 m wide (walls at y = -3 and 3), unknown beyond its walls."""
+    g = OccupancyGrid.empty((-5, -10, 55, 10), 0.1)
+    g.log_odds[70:131, 50:551] = -2.0  # free, y -3..3, x 0..50
+    g.log_odds[69:71, 50:551] = g.log_odds[130:132, 50:551] = 3.0
+    return g
+
+
+def _camera_at(x: float, y: float, yaw: float) -> np.ndarray:
+    """world_T_camera of a camera 1.2 m up looking along ``yaw`` (optical axis: camera z)."""
+    T = np.eye(4)
+    T[:3, 0] = (math.sin(yaw), -math.cos(yaw), 0.0)
+    T[:3, 1] = (0.0, 0.0, -1.0)
+    T[:3, 2] = (math.cos(yaw), math.sin(yaw), 0.0)
+    T[:3, 3] = (x, y, 1.2)
+    return T
+
+
+def test_the_camera_coverage_counts_walls_in_view_within_reading_range():
+    from sigframe.types import CameraIntrinsics
+
+    grid, K = _corridor_grid(), CameraIntrinsics.from_hfov(640, 480, 70)
+    cov = CameraCoverage(read_range_m=8.0)
+    cov.observe(grid, _camera_at(20.0, 0.0, math.pi / 2), K)  # facing the wall at y = 3 from 3 m
+    walls, share = cov.seen_share(grid, (20.0, 3.0), 2.0)
+    assert walls > 30 and share > 0.9
+    assert cov.seen_share(grid, (20.0, -3.0), 2.0)[1] == 0.0  # the wall behind the camera
+    assert cov.seen_share(grid, (40.0, 3.0), 2.0)[1] == 0.0  # beyond its field of view
+    far = CameraCoverage(read_range_m=2.0)
+    far.observe(grid, _camera_at(20.0, 0.0, math.pi / 2), K)
+    assert len(far) == 0 and far.seen_share(grid, (20.0, 3.0), 2.0) == (walls, 0.0)  # out of reading range
+    assert cov.seen_share(grid, (20.0, 8.0), 1.0) == (0, 0.0)  # no wall mapped there
+
+
+def test_the_next_landmark_is_retired_once_its_place_is_seen_without_it_and_comes_back_when_mispredicted():
+    from types import SimpleNamespace
+
+    from sigframe.types import CameraIntrinsics
+
+    venue, route, venue_xy = _line_venue()  # L2 predicted at (20, 0) under T
+    agent = _bare_agent(venue, route, venue_xy, subgoal_retire_seen=0.6, subgoal_patience_s=None)
+    grid, K = _corridor_grid(), CameraIntrinsics.from_hfov(640, 480, 70)
+    agent.parts.mapper = SimpleNamespace(grid=grid)
+    T = Similarity2D(0.1, 0.0, (0.0, 0.0))
+    far = Pose2D(2.0, 0.0, 0.0)
+    for t in (10.0, 500.0):  # not looked at yet: g stays, however long it takes
+        assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, t) == pytest.approx([20.0, 0.0])
+    for yaw in np.linspace(0, 2 * math.pi, 8, endpoint=False):  # the robot turns about at (18, 0)
+        agent.coverage.observe(grid, _camera_at(18.0, 0.0, yaw), K)
+    # the walls around (20, 0) were seen and no sign of L2 read there: on to L3, from afar too
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 510.0) == pytest.approx([20.0, 0.0])
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 512.0) == pytest.approx([30.0, 0.0])
+    assert [name for _, name in agent.retired] == ["shop2"]
+    # a new fit moves L2's place 8 m: the map was wrong about it, so it is looked for at its new place
+    moved = Similarity2D(0.1, 0.0, (0.0, 8.0))
+    assert _subgoal(agent, "L1", {"L0", "L1"}, moved, far, 520.0) == pytest.approx([20.0, 8.0])
+    assert [s[1] for s in agent.subgoals] == ["L2", "L3", "L2"]
+    # with the rule off (the paper) the seen place does not matter
+    paper = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None)
+    paper.parts.mapper, paper.coverage = agent.parts.mapper, agent.coverage
+    assert _subgoal(paper, "L1", {"L0", "L1"}, T, far, 512.0) == pytest.approx([20.0, 0.0])
+
+
+def test_the_alignments_uncertainty_weighs_eq3_between_direction_and_gain():
+    p = np.array([0.0, 0.0])
+    g = np.array([20.0, 0.0])
+    toward = Frontier((4.0, 0.0), 28.3 * 0.2)  # on the way to g, little to see
+    aside = Frontier((0.0, 4.0), 28.3)  # across it, a lot to see
+    plain = REG.build("planner", "signage-aware")
+    weighed = REG.build("planner", "signage-aware", subgoal_uncertainty=True)
+    # a tight alignment (1 m at 20 m): Eq. 3's direction, as without the weighting
+    assert weighed.frontier_utility(p, toward, g, 1.0) == pytest.approx(plain.frontier_utility(p, toward, g), rel=0.01)
+    assert weighed.select_under_uncertainty(Pose2D(0, 0, 0), [toward, aside], [], g, 1.0).xy == toward.xy
+    # a loose one (60 m at 20 m): mostly information gain, so the frontier with more to see wins
+    assert weighed.direction_weight(p, g, 60.0) == pytest.approx(0.1)
+    assert weighed.select_under_uncertainty(Pose2D(0, 0, 0), [toward, aside], [], g, 60.0).xy == aside.xy
+    assert plain.select_under_uncertainty(Pose2D(0, 0, 0), [toward, aside], [], g, 60.0).xy == toward.xy
+    assert weighed.direction_weight(p, None, 1.0) == 0.0  # no g: gain only, as before two landmarks
 
 
 def test_prediction_std_matches_monte_carlo_and_grows_with_distance_over_spread():
@@ -704,6 +786,30 @@ def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
     signage.entries["Alpha"] = dataclasses.replace(signage.entries["Alpha"], centroid=(30.0, 30.0, 2.5))
     assert viewpoints(set()) == [1, 2]
     assert viewpoints({1}) == [2]  # visited: retired
+
+
+def test_weak_signs_are_looked_at_again_once_nothing_is_left_to_explore():
+    from types import SimpleNamespace
+
+    from sigframe.signage import SignageMap, TextInstance
+
+    venue, route, venue_xy = _line_venue()
+    agent = _bare_agent(venue, route, venue_xy, viewpoint_min_score=0.5, revisit_min_score=0.0)
+    weak = TextInstance(4, np.array([9.8, 5.0, 2.5]), np.ones(4, np.float32), None, normal=np.array([-1.0, 0.0]))
+    weak.note_match("shop3", 0.2)  # read once, badly: too weak for a viewpoint while frontiers remain
+    agent.signage = SignageMap()
+    agent.parts.fusion = SimpleNamespace(instances=[weak])
+    agent.parts.recognizer.params.gamma_recall = 0.65
+    agent.parts.mapper = SimpleNamespace(grid=room_grid())
+    agent.goals = SimpleNamespace(visited=set(), frontiers_detected=3)
+    assert agent._viewpoints() == []
+    agent.goals.frontiers_detected = 0  # explored, but for the sign it could not read
+    assert [v.instance_id for v in agent._viewpoints()] == [4]
+    agent.goals.visited.add(4)  # looked at again: the search may end
+    assert agent._viewpoints() == []
+    agent.run = agent.run.model_copy(update={"revisit_min_score": None})
+    agent.goals.visited.clear()
+    assert agent._viewpoints() == []  # the paper: no second look
 
 
 def _passage_grid(width_m: float) -> OccupancyGrid:

@@ -51,8 +51,9 @@ class SignageAwarePlanner(_DistanceCostPlanner):
     U_f = lambda mu(p, f) h(f) - eta d(p, f) toward the back-projected next route
     landmark; before two landmarks are found (no subgoal), and within
     ``near_subgoal_m`` of the subgoal, h is replaced by the normalised
-    information gain G. U_v = beta s_v - eta d(p, v) for viewpoints.
-    The candidate of highest utility U (Eq. 5) is the next best pose.
+    information gain G. With ``subgoal_uncertainty``, h is blended with G by
+    how well the alignment pins g down. U_v = beta s_v - eta d(p, v) for
+    viewpoints. The candidate of highest utility U (Eq. 5) is the next best pose.
     """
 
     name: ClassVar[str] = "signage-aware"
@@ -71,12 +72,35 @@ class SignageAwarePlanner(_DistanceCostPlanner):
             description="give viewpoints the hysteresis gain mu(p, v) that near frontiers get, so beta trades a "
             "near sign candidate against a near frontier on one scale (beyond the paper; false: Eq. 4 as written)",
         )
+        subgoal_uncertainty: bool = Field(
+            False,
+            description="weigh Eq. 3's direction by how well the aligned venue map pins g down: h(f) becomes "
+            "w h(f) + (1 - w) G(f), w = d^2 / (d^2 + sigma^2) (d: robot to g, sigma: g's standard deviation, "
+            "about the bearing error's tangent), so a loose alignment steers by information gain and a tight one "
+            "by the venue map (beyond the paper; false: Eq. 3 as written)",
+        )
 
-    def frontier_utility(self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None) -> float:
+    def direction_weight(self, p: np.ndarray, subgoal: np.ndarray | None, subgoal_std: float | None) -> float:
+        """How much of a frontier's drive is Eq. 3's direction toward g (the rest: information gain)."""
+        q = self.params
+        if subgoal is None:
+            return 0.0
+        d = float(np.linalg.norm(p - subgoal))
+        if d <= q.near_subgoal_m:
+            return 0.0
+        if not q.subgoal_uncertainty or subgoal_std is None:
+            return 1.0
+        return d * d / (d * d + subgoal_std * subgoal_std) if d > 0 else 0.0
+
+    def frontier_utility(
+        self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None, subgoal_std: float | None = None
+    ) -> float:
         q = self.params
         fx = np.asarray(f.xy)
-        directed = subgoal is not None and float(np.linalg.norm(p - subgoal)) > q.near_subgoal_m
-        drive = directional_heuristic(p, fx, subgoal) if directed else min(1.0, f.gain / q.gain_norm_m2)
+        w = self.direction_weight(p, subgoal, subgoal_std)
+        drive = (1.0 - w) * min(1.0, f.gain / q.gain_norm_m2)
+        if w > 0:
+            drive += w * directional_heuristic(p, fx, subgoal)
         return q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * drive - q.eta * float(np.linalg.norm(p - fx))
 
     def viewpoint_utility(self, p: np.ndarray, v: Viewpoint) -> float:
@@ -86,10 +110,13 @@ class SignageAwarePlanner(_DistanceCostPlanner):
         return q.beta * gain * v.score - q.eta * float(np.linalg.norm(vx - p))
 
     def select(self, pose, frontiers, viewpoints, subgoal_xy):
+        return self.select_under_uncertainty(pose, frontiers, viewpoints, subgoal_xy, None)
+
+    def select_under_uncertainty(self, pose, frontiers, viewpoints, subgoal_xy, subgoal_std_m):
         p = np.array([pose.x, pose.y])
         best: Goal | None = None
         for f in frontiers:
-            u = self.frontier_utility(p, f, subgoal_xy)
+            u = self.frontier_utility(p, f, subgoal_xy, subgoal_std_m)
             if best is None or u > best.utility:
                 best = Goal(f.xy, None, "frontier", u)
         for v in viewpoints:

@@ -13,6 +13,7 @@ import numpy as np
 from ..alignment import Similarity2D, prediction_std, venue_to_right_handed
 from ..signage import SignageMap, TextInstance, candidate_names
 from ..types import Frontier, Goal, Observation, PathCommand, Pose2D, RobotSpec, TextRegion, VelocityCommand, Viewpoint
+from .coverage import CameraCoverage
 from .goals import GoalKeeper
 from .viewpoints import sign_viewpoints
 
@@ -112,7 +113,12 @@ class SignageAgent:
         self.alignment: Similarity2D | None = None
         self.subgoal: np.ndarray | None = None
         self.subgoals: list[tuple[float, str, float, float]] = []  # t, landmark id, x, y
-        self._passed: set[str] = set()  # route landmarks passed over for now (see _subgoal)
+        self.subgoal_std: float | None = None  # m, of where the alignment puts g
+        # route landmarks passed over for now (see _subgoal): id -> None (passed by patience) or the predicted
+        # place that was seen without its sign
+        self._passed: dict[str, np.ndarray | None] = {}
+        self.retired: list[tuple[float, str]] = []  # t, name of each landmark retired by a seen place
+        self.coverage = CameraCoverage(control.read_range_m)
         self._rejected: set[tuple[str, int]] = set()  # (name, text instance) the alignment judged false
         self.dropped: list[tuple[float, str]] = []  # t, name of each landmark dropped that way
         self._near_since: dict[str, float] = {}
@@ -139,7 +145,13 @@ class SignageAgent:
         step.stop = self._search_over(obs.t)
         if step.stop is None:  # lines 13-14
             step.stop = self.goals.update(
-                self.grid, obs.pose, obs.t, bool(obs.meta.get("bumped")), step.viewpoints, self.subgoal
+                self.grid,
+                obs.pose,
+                obs.t,
+                bool(obs.meta.get("bumped")),
+                step.viewpoints,
+                self.subgoal,
+                self.subgoal_std,
             )
             step.replanned = self.goals.replanned
         step.frontiers, step.candidate_viewpoints = self.goals.frontiers, self.goals.viewpoints
@@ -171,6 +183,7 @@ class SignageAgent:
         due = obs.t - self._last_perception >= self.run.perception_period_s - 1e-9
         if due and obs.rgb is not None and obs.depth is not None:
             self._last_perception = obs.t
+            self.coverage.observe(self.grid, obs.world_T_camera, obs.intrinsics)
             step.regions = self.parts.spotter.spot(obs.rgb)
             for inst in self.parts.fusion.integrate(step.regions, obs):
                 recognition = self._recognise(inst, obs.t)
@@ -221,12 +234,15 @@ class SignageAgent:
         run, recognizer = self.run, self.parts.recognizer
         confirm = run.confirm_score if run.confirm_score is not None else recognizer.params.gamma_recall
         confirmed = {name: e for name, e in self.signage.entries.items() if e.score >= confirm}
+        min_score = run.viewpoint_min_score
+        if run.revisit_min_score is not None and self.goals.frontiers_detected == 0:
+            min_score = min(min_score, run.revisit_min_score)  # nothing left to explore: look again at weak ones
         return sign_viewpoints(
             self.parts.fusion.instances,
             confirmed,
             self.grid,
             self.goals.visited,
-            run.viewpoint_min_score,
+            min_score,
             confirm,
             self.control.found_nearby_m,
             run.viewpoint_distance_m,
@@ -265,39 +281,72 @@ class SignageAgent:
     def _subgoal(self, T: Similarity2D, pose: Pose2D, t: float) -> np.ndarray | None:
         """Where the aligned venue map puts the next route landmark (the g of Eq. 3), or None.
 
-        A landmark the robot has stood near (``control.subgoal_near_m``) for
-        ``run.subgoal_patience_s`` without recognising it (sign hidden or
-        unreadable) is passed over, so one miss cannot hold the robot in place;
-        passed ones come back when the rest are found. With
-        ``run.subgoal_max_std_m`` set, None as well while the found landmarks pin
-        g down too loosely: the planner explores by information gain meanwhile.
+        The next landmark is passed over, so one miss cannot hold the robot in
+        place, when the robot has stood near its predicted place
+        (``control.subgoal_near_m``) for ``run.subgoal_patience_s`` without
+        recognising it (it comes back when the rest are found), and, with
+        ``run.subgoal_retire_seen``, once the camera has looked at the walls
+        there and read no sign of it (it comes back when the alignment moves its
+        place: the map said where it was wrongly). ``subgoal_std`` is how well the
+        found landmarks pin g down (the planner may weigh Eq. 3 by it); with
+        ``run.subgoal_max_std_m`` set, None while that is too loose.
         """
         run, found, last_id = self.run, set(self.found), self.last_id
-        nxt = self.route.next_after(last_id, found | self._passed) if last_id else None
-        if nxt is None and self._passed - found:
-            self._passed.clear()
-            nxt = self.route.next_after(last_id, found) if last_id else None
+        self._bring_back_mispredicted(T, t)
+        nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
+        patient = {lid for lid, where in self._passed.items() if where is None}
+        if nxt is None and patient - found:
+            for lid in patient:
+                del self._passed[lid]
+            nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
+        self.subgoal_std = None
         if nxt is None:
             return None
         g = T.apply(self.venue_xy[nxt])[0]
         if not self.subgoals or self.subgoals[-1][1] != nxt:
             self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
-        if (
+        if self._place_seen(g):
+            log.info("t=%.1f retiring landmark %s: its predicted place was seen and no sign of it read", t, nxt)
+            self._passed[nxt] = g
+            self.retired.append((t, self.venue.landmark(nxt).name))
+        elif (
             run.subgoal_patience_s is not None
             and math.hypot(g[0] - pose.x, g[1] - pose.y) < self.control.subgoal_near_m
         ):
             since = self._near_since.setdefault(nxt, t)
             if t - since > run.subgoal_patience_s:
                 log.info("t=%.1f passing over landmark %s: not recognised near its predicted place", t, nxt)
-                self._passed.add(nxt)
+                self._passed[nxt] = None
                 self._near_since.pop(nxt)
-        if run.subgoal_max_std_m is not None:
-            std = prediction_std(
-                [self.venue_xy[i] for i in found], self.venue_xy[nxt], max(run.landmark_sigma_m, T.rms)
-            )[0]
-            if std > run.subgoal_max_std_m:
-                return None
+        self.subgoal_std = self._position_std(T, nxt)
+        if run.subgoal_max_std_m is not None and self.subgoal_std > run.subgoal_max_std_m:
+            return None
         return g
+
+    def _position_std(self, T: Similarity2D, lid: str) -> float:
+        """Standard deviation (m) of where ``T`` puts landmark ``lid``: from the filter's covariance when the
+        aligner keeps one, else from the found landmarks' layout (alignment.prediction_std)."""
+        if T.covariance is not None:
+            return float(T.position_std(self.venue_xy[lid])[0])
+        sigma = max(self.run.landmark_sigma_m, T.rms)
+        return float(prediction_std([self.venue_xy[i] for i in self.found], self.venue_xy[lid], sigma)[0])
+
+    def _place_seen(self, g: np.ndarray) -> bool:
+        """The walls around g were in the camera's view (run.subgoal_retire_seen; control's seen radius)."""
+        share = self.run.subgoal_retire_seen
+        if share is None:
+            return False
+        c = self.control
+        walls, seen = self.coverage.seen_share(self.grid, g, c.subgoal_seen_radius_m)
+        return walls * self.grid.resolution >= c.subgoal_seen_min_walls_m and seen >= share
+
+    def _bring_back_mispredicted(self, T: Similarity2D, t: float) -> None:
+        """A retired landmark comes back once the alignment puts it elsewhere than where it was looked for."""
+        radius = self.control.subgoal_seen_radius_m
+        for lid, where in list(self._passed.items()):
+            if where is not None and float(np.linalg.norm(T.apply(self.venue_xy[lid])[0] - where)) > radius:
+                log.info("t=%.1f landmark %s back on the route: the alignment moved its predicted place", t, lid)
+                del self._passed[lid]
 
     # ------------------------------------------------------------ stopping and metrics
 
@@ -323,6 +372,7 @@ class SignageAgent:
             "path_length_m": round(odometry_m, 2),
             "stop_reason": stop_reason,
             "landmarks_dropped": [{"t": t, "name": name} for t, name in self.dropped],
+            "landmarks_retired": [{"t": t, "name": name} for t, name in self.retired],
             "replan_ms_median": _median(self.goals.replan_ms),
             "tight_path_attempts": self.goals.tight_paths,
             "perception_ms_median": _median(self.perception_ms),

@@ -60,6 +60,7 @@ class GoalKeeper:
     _bumps: int = 0
     _goal_started: float = 0.0
     _goal_d0: float = 0.0
+    frontiers_detected: int = -1  # at the last replanning, set-aside ones included (-1: none yet)
     replanned: bool = False  # at the last update
     _reached_now: bool = False  # the goal was reached at this step's pose (the command turns to face it)
 
@@ -76,8 +77,11 @@ class GoalKeeper:
         bumped: bool,
         viewpoints: Sequence[Viewpoint],
         subgoal: np.ndarray | None,
+        subgoal_std: float | None = None,
     ) -> str | None:
-        """Keep or replace the goal and its path for this step; a stop reason, or None to go on."""
+        """Keep or replace the goal and its path for this step; a stop reason, or None to go on.
+
+        ``subgoal_std`` (m): how uncertain the aligned venue map's g is, for planners that weigh it."""
         self.replanned = False
         reached = self._reached_now = self._reached(pose)
         self._count_bumps(bumped, reached, t)
@@ -90,7 +94,8 @@ class GoalKeeper:
         detected = self.frontier_detector.detect(grid, pose)
         frontiers = [f for f in detected if not self._is_set_aside(f.xy, t)]
         candidates = [v for v in viewpoints if v.instance_id not in self.visited]
-        best = self.planner.select(pose, frontiers, candidates, subgoal)
+        self.frontiers_detected = len(detected)
+        best = self.planner.select_under_uncertainty(pose, frontiers, candidates, subgoal, subgoal_std)
         self._give_up_if_slow(pose, t, reached)
         self._choose(best, frontiers, candidates, pose, t, reached)
         self.frontiers, self.viewpoints = frontiers, candidates
