@@ -477,6 +477,40 @@ def test_bench_explore_method_errors(tmp_path, cli):
     assert res.exit_code == 2 and "method labels must be distinct" in res.output
 
 
+def test_the_suite_summary_compares_each_method_with_rrt_exploration_cell_by_cell(tmp_path):
+    from sigframe.harness.explore import write_report
+
+    def trial(method, venue, seed, found, per_sign, false, goals=()):
+        out = tmp_path / "trials" / method / venue / f"seed{seed}"
+        out.mkdir(parents=True)
+        (out / "trajectory.json").write_text(json.dumps({"goals": [[0.0, kind, 0.0, 0.0] for kind in goals]}))
+        metrics = {
+            "signs_recognized": found,
+            "signs_total": 9,
+            "time_per_sign_s": per_sign,
+            "false_recognitions": false,
+            "first_recognition_s": {f"s{k}": 10.0 * (k + 1) for k in range(found)},
+            "stop_reason": "time_limit",
+            "sim_time_s": 900.0,
+        }
+        oracle = {"time_s": 45.0}
+        return {"method": method, "venue": venue, "start": 0, "seed": seed, "out": str(out), "status": "ok",
+                "metrics": metrics, "oracle": oracle}  # fmt: skip
+
+    results = [
+        trial("ours", "a", 0, 9, 50.0, 0, ("frontier", "viewpoint", "frontier", "frontier")),
+        trial("ours", "b", 0, 8, 60.0, 1),
+        trial("rrt-exploration", "a", 0, 6, 100.0, 2, ("frontier",)),
+        trial("rrt-exploration", "b", 0, 3, 120.0, 2),
+    ]
+    write_report(results, tmp_path / "report")
+    table = (tmp_path / "report" / "table.md").read_text()
+    rows = {line.split(" | ")[0]: line for line in table.splitlines() if "Over the whole" in table and "%" in line}
+    ours = rows["| ours"].split(" | ")
+    assert ours[1:] == ["2", "94.44 +/- 7.86%", "0.50 +/- 0.71", "0.50 +/- 0.00 (2)", "2.00 +/- 0.00 (1)", "25.0% |"]
+    assert rows["| rrt-exploration"].split(" | ")[4:6] == ["1.00 +/- 0.00 (2)", "- (0)"]
+
+
 def test_ray_executor_gives_the_local_results(tmp_path):
     """The Ray path (a local Ray instance: Ray 2.60 has no local_mode) matches local processes trial for trial."""
     pytest.importorskip("ray")

@@ -354,6 +354,7 @@ def write_report(
                 else "-"
             )
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    lines += ["", *_summary_table(methods, columns, cell_trials)]
     if planned is not None and planned > len(results):
         lines += ["", f"Measured: {len(results)} of the {planned} planned trials; the other cells are not measured."]
     failed = [r for r in results if r["status"] == "error"]
@@ -366,6 +367,61 @@ def write_report(
     (out / "cells.md").write_text(_cells_table(methods, columns, cell_trials, title), encoding="utf-8")
     _progress_figure(results, methods, columns, out / "progress.png")
     _trajectory_figure(results, methods, columns, out / "trajectories.png")
+
+
+SUMMARY_BASELINE = "rrt-exploration"
+
+
+def _summary_table(methods, columns, cell_trials) -> list[str]:
+    """One row per method over every cell it was measured in: the planner issue's suite-wide figures."""
+    lines = [
+        "Over the whole suite: landmark coverage and false recognitions per episode (mean +/- std over trials), "
+        f"time per sign as a ratio to {SUMMARY_BASELINE}'s in the same cell (mean +/- std over the cells both "
+        "were measured in), time to the last sign over the oracle tour (trials that found every landmark), "
+        "and the share of planned goals that were sign viewpoints",
+        "",
+        f"| method | trials | landmarks found | false recognitions | time per sign / {SUMMARY_BASELINE} (cells) "
+        "| last sign / oracle (trials) | viewpoint goals |",
+        "|---|---|---|---|---|---|---|",
+    ]
+
+    def time_per_sign(method, cell):
+        times = [r["metrics"]["time_per_sign_s"] for r in cell_trials(method, *cell)]
+        times = [t for t in times if t is not None]
+        return statistics.mean(times) if times else None
+
+    for m in methods:
+        trials = [r for cell in columns for r in cell_trials(m, *cell)]
+        if not trials:
+            continue
+        metrics = [r["metrics"] for r in trials]
+        ratios = []
+        for cell in columns:
+            ours, base = time_per_sign(m, cell), time_per_sign(SUMMARY_BASELINE, cell)
+            if ours is not None and base:
+                ratios.append(ours / base)
+        complete = [
+            last_sign_time(r["metrics"]) / r["oracle"]["time_s"]
+            for r in trials
+            if r["metrics"]["signs_recognized"] == r["metrics"]["signs_total"]
+            and r.get("oracle")
+            and r["oracle"]["time_s"] > 0
+        ]
+        kinds = Counter(goal[1] for r in trials for goal in _goals_of(r))
+        share = f"{100 * kinds['viewpoint'] / sum(kinds.values()):.1f}%" if kinds else "-"
+        lines.append(
+            f"| {m} | {len(trials)} "
+            f"| {_mean_std([100 * x['signs_recognized'] / x['signs_total'] for x in metrics if x['signs_total']])}% "
+            f"| {_mean_std([x['false_recognitions'] for x in metrics])} "
+            f"| {_mean_std(ratios)} ({len(ratios)}) | {_mean_std(complete)} ({len(complete)}) | {share} |"
+        )
+    return lines
+
+
+def _goals_of(result: dict[str, Any]) -> list:
+    """The goals an episode planned (t, kind, x, y), from its trajectory.json; none if it has no file."""
+    data = _read_json(Path(result["out"]) / "trajectory.json")
+    return data.get("goals", []) if isinstance(data, dict) else []
 
 
 def _cells_table(methods, columns, cell_trials, title: str) -> str:
