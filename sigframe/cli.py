@@ -523,3 +523,19 @@ def bench_explore_cmd(
     report = report or out
     write_report(results, report, title, planned=len(plan))
     click.echo((report / "table.md").read_text(encoding="utf-8"), nl=False)
+
+
+@bench_grp.command("misses")
+@click.argument("trials", type=click.Path(path_type=Path, exists=True, file_okay=False))
+@click.option("--out", "out", required=True, type=click.Path(path_type=Path))
+def bench_misses(trials: Path, out: Path) -> None:
+    """Why the finished trials under TRIALS (a sweep's OUT/trials) missed the landmarks they missed.
+
+    Each miss is judged from the robot's true trajectory against the world's
+    truth: never in the camera's view, seen only far or askew, or seen well
+    (a recognition miss). Writes misses.json and misses.md.
+    """
+    from .harness.misses import misses_report
+
+    misses_report(trials, out)
+    click.echo((out / "misses.md").read_text(encoding="utf-8"), nl=False)

@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
@@ -50,6 +50,11 @@ class RunSection(BaseModel):
     replan_s: float = Field(2.0, gt=0, le=60, description="fixed replanning period (paper: a fixed replan rate)")
     viewpoint_distance_m: float = Field(3.0, gt=0, le=20, description="viewpoints stand this far in front of a sign")
     viewpoint_min_score: float = Field(0.5, ge=-1, le=1, description="text instances scoring this much get a viewpoint")
+    viewpoint_facing: Literal["view", "facade"] = Field(
+        "view",
+        description="where a viewpoint stands: along the mean direction its sign was read from (view), or along "
+        "the normal of the wall the map shows it on (facade: head-on, for signs read only askew)",
+    )
     confirm_score: float | None = Field(
         None,
         ge=-1,

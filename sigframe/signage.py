@@ -168,7 +168,7 @@ class TextInstance:
     char_probs: np.ndarray | None
     n: int = 1
     texts: list[tuple[str, float]] = field(default_factory=list)
-    normal: np.ndarray | None = None  # (2,) from the camera towards the sign, floor plane
+    normal: np.ndarray | None = None  # (2,) floor plane, from the sign back towards where it was read (mean)
     first_seen: float = 0.0
     last_seen: float = 0.0
     best_region_px: float = 0.0  # largest image area this text was seen with

@@ -822,6 +822,26 @@ def test_viewpoints_skip_found_landmarks_but_not_weak_wrong_matches():
     assert viewpoints({1}) == [2]  # visited: retired
 
 
+def test_a_sign_read_only_askew_gets_a_head_on_viewpoint_in_front_of_its_wall():
+    from sigframe.agent.viewpoints import facade_normal
+
+    grid = _corridor_grid()  # walls at y = -3 and 3
+    centroid = np.array([20.0, 2.9, 2.5])  # a sign on the wall at y = 3
+    seen_from = np.array([14.0, -1.0])  # 57 deg off its normal
+    view = (seen_from - centroid[:2]) / np.linalg.norm(seen_from - centroid[:2])
+    assert facade_normal(grid, centroid, view) == pytest.approx([0.0, -1.0], abs=1e-6)
+    along_view = place_viewpoint(centroid, view, grid, 3.0)
+    head_on = place_viewpoint(centroid, facade_normal(grid, centroid, view), grid, 3.0)
+    assert head_on.x == pytest.approx(20.0) and head_on.y == pytest.approx(-0.1)
+    assert head_on.yaw == pytest.approx(math.pi / 2)  # facing the wall
+    assert along_view.x < 18.0  # the askew line it was read along
+    # no straight wall mapped there (a corner, or nothing): the viewing direction stands
+    corner = _corridor_grid()
+    corner.log_odds[100:131, 248:251] = 3.0  # a wall across the corridor meets y = 3 at x = 20
+    assert facade_normal(corner, centroid, view) is None
+    assert facade_normal(grid, np.array([20.0, 0.0, 2.5]), view) is None
+
+
 def test_weak_signs_are_looked_at_again_once_nothing_is_left_to_explore():
     from types import SimpleNamespace
 

@@ -246,6 +246,7 @@ class SignageAgent:
             confirm,
             self.control.found_nearby_m,
             run.viewpoint_distance_m,
+            run.viewpoint_facing,
         )
 
     # ------------------------------------------------------------ the venue map in the world (IV-C)

@@ -27,6 +27,33 @@ def place_viewpoint(centroid, normal, grid: OccupancyGrid, distance: float) -> P
     return None
 
 
+def facade_normal(
+    grid: OccupancyGrid, centroid, view_normal, radius_m: float = 1.0, min_wall_m: float = 0.8
+) -> np.ndarray | None:
+    """The normal of the wall a sign hangs on, on the side it was read from; None where the map shows no
+    straight wall there (too few occupied cells within ``radius_m``, or a corner).
+
+    A sign read only from askew views has a viewing direction far from its
+    facade's normal; a viewpoint along the facade normal looks at it head-on.
+    """
+    c = grid.to_cell(np.asarray(centroid[:2], float)[None])[0]
+    k = int(math.ceil(radius_m / grid.resolution))
+    r0, c0 = max(0, c[0] - k), max(0, c[1] - k)
+    window = grid.log_odds[r0 : c[0] + k + 1, c0 : c[1] + k + 1]
+    rows, cols = np.nonzero(window >= grid.occupied_above)
+    cells = np.stack([rows + r0, cols + c0], axis=1)
+    cells = cells[np.sum((cells - c) ** 2, axis=1) <= k * k]
+    if len(cells) * grid.resolution < min_wall_m:
+        return None
+    pts = grid.to_world(cells)
+    pts = pts - pts.mean(axis=0)
+    evals, evecs = np.linalg.eigh(pts.T @ pts / len(pts))
+    if evals[0] > 0.1 * evals[1]:  # not a line of cells: a corner, a pillar, clutter
+        return None
+    normal = np.array([-evecs[1, 1], evecs[0, 1]])
+    return normal if float(normal @ np.asarray(view_normal, float)) >= 0 else -normal
+
+
 def sign_viewpoints(
     instances: Iterable[TextInstance],
     confirmed: Mapping[str, SignageEntry],
@@ -36,6 +63,7 @@ def sign_viewpoints(
     confirm_score: float,
     found_nearby_m: float,
     distance_m: float,
+    facing: str = "view",
 ) -> list[Viewpoint]:
     """A viewpoint for every text instance that may be a landmark not found yet.
 
@@ -43,6 +71,9 @@ def sign_viewpoints(
     ``min_score`` (s_v of U_v), it was not visited, and it is not another view
     of a found landmark (``confirmed``: a strong match, >= ``confirm_score``, or
     a weak one within ``found_nearby_m`` of where that landmark was found).
+    ``facing``: ``view`` puts it along the mean direction the sign was read
+    from, ``facade`` along the normal of the wall it hangs on (head-on), where
+    the map shows one.
     """
     out = []
     for inst in instances:
@@ -54,7 +85,11 @@ def sign_viewpoints(
             score >= confirm_score or math.dist(done.centroid[:2], inst.centroid[:2]) < found_nearby_m
         ):
             continue
-        pose = place_viewpoint(inst.centroid, inst.normal, grid, distance_m)
+        normal = inst.normal
+        if facing == "facade" and normal is not None:
+            wall = facade_normal(grid, inst.centroid, normal)
+            normal = normal if wall is None else wall
+        pose = place_viewpoint(inst.centroid, normal, grid, distance_m)
         if pose is not None:
             out.append(Viewpoint(pose, float(score), inst.id))
     return out

@@ -1,4 +1,4 @@
-description: "Ours for the open world: open-set recognition (calibrated, zoomed second pass), the Kalman alignment that drops landmarks judged false, viewpoints with the hysteresis gain, Eq. 3 weighed by the alignment's uncertainty, the next landmark retired once its place is seen without it, weak signs looked at again before the search ends"
+description: "Ours for the open world: open-set recognition (calibrated, zoomed second pass), the Kalman alignment that drops landmarks judged false, viewpoints with the hysteresis gain, Eq. 3 weighed by the alignment's uncertainty, the next landmark retired once its place is seen without it, weak signs looked at again before the search ends, viewpoints head-on to the wall a sign hangs on"
 paper: beyond the paper (Table III's "Ours" with this project's open-world changes)
 set:
   - "spotter.params.zoom_regions=3"
@@ -12,3 +12,4 @@ set:
   - "run.subgoal_retire_seen=0.6"
   - "planner.params.subgoal_uncertainty=true"
   - "run.revisit_min_score=0.0"
+  - "run.viewpoint_facing=facade"
