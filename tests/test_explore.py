@@ -553,6 +553,28 @@ def _two_shop_truth():
     return WorldTruth("two-shops", (rect(0, -5, 30, 10),), (), (), shops, signs)
 
 
+def test_misses_are_told_apart_by_how_the_robot_saw_their_signs(tmp_path, cli):
+    from sigframe.harness.misses import LineOfSight, missed_landmarks
+
+    truth = _two_shop_truth()
+    sight = LineOfSight(truth)
+    assert sight.clear((10.0, 0.0), (20.0, 0.0)) and not sight.clear((10.0, 5.0), (20.0, 5.0))  # shop a between
+    poses = np.array(
+        [
+            [0.0, 15.0, 0.0, math.pi / 2],  # 3 m in front of Alpha's sign, facing it
+            [1.0, 20.0, -3.0, math.atan2(8.0, 5.0)],  # Beta's sign 9.4 m away, 58 deg off its normal
+            [2.0, 20.0, -3.0, -math.pi / 2],  # the same spot facing away: nothing in view
+        ]
+    )
+    misses = {m.name: m for m in missed_landmarks(truth, {"Alpha", "Beta", "Gamma"}, set(), poses, 70.0)}
+    assert misses["Alpha"].kind == "seen_well" and misses["Alpha"].best_view_m == pytest.approx(3.0, abs=0.01)
+    assert misses["Beta"].kind == "far_or_askew" and misses["Beta"].best_view_angle_deg == pytest.approx(58.0, abs=0.1)
+    assert misses["Gamma"].kind == "never_in_view" and misses["Gamma"].views == 0
+    assert [m.name for m in missed_landmarks(truth, {"Alpha", "Beta"}, {"Alpha"}, poses, 70.0)] == ["Beta"]
+    res = cli("bench", "misses", tmp_path, "--out", tmp_path / "m")
+    assert res.exit_code == 2 and "no finished trial" in res.output
+
+
 def test_oracle_tour_on_a_known_floor_plan():
     from sigframe.errors import InputError
     from sigframe.harness.oracle import oracle_tour

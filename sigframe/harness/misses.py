@@ -5,10 +5,10 @@ landmark's sign is *in view* from a true pose when it lies within the
 camera's horizontal field of view, in front of the sign (it is read from the
 side its normal points to), within ``VIEW_RANGE_M`` and with a clear line of
 sight over the true floor plan (shops, holes and walls block it; pedestrians
-are not counted). Its best view is the in-view pose nearest to the sign. A
-miss whose best view was within ``READ_RANGE_M`` and ``FRONTAL_DEG`` of the
-sign's normal is a recognition miss (``seen_well``); one seen only farther or
-more askew is ``far_or_askew``; one never in view is an exploration miss.
+are not counted). A miss with a view within ``READ_RANGE_M`` and within
+``FRONTAL_DEG`` of the sign's normal is a recognition miss (``seen_well``);
+one seen only farther or more askew is ``far_or_askew``; one never in view is
+an exploration miss.
 """
 
 from __future__ import annotations
@@ -38,7 +38,8 @@ class Miss:
 
     name: str
     kind: str  # one of KINDS
-    best_view_m: float | None  # distance of the nearest view; None when never in view
+    # the best view: the most head-on one within reading range, else the nearest; None when never in view
+    best_view_m: float | None
     best_view_angle_deg: float | None  # its angle off the sign's normal
     views: int  # poses (one a step) from which a sign of it was in view
 
@@ -102,8 +103,9 @@ def missed_landmarks(
         if not views:
             misses.append(Miss(name, "never_in_view", None, None, 0))
             continue
-        d, angle = min(views)
-        well = any(dv <= READ_RANGE_M and av <= FRONTAL_DEG for dv, av in views)
+        close = [v for v in views if v[0] <= READ_RANGE_M]
+        d, angle = min(close, key=lambda v: v[1]) if close else min(views)
+        well = d <= READ_RANGE_M and angle <= FRONTAL_DEG
         misses.append(Miss(name, "seen_well" if well else "far_or_askew", round(d, 2), round(angle, 1), len(views)))
     return misses
 
