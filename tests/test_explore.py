@@ -771,6 +771,29 @@ def test_the_alignments_uncertainty_weighs_eq3_between_direction_and_gain():
     assert weighed.direction_weight(p, None, 1.0) == 0.0  # no g: gain only, as before two landmarks
 
 
+def test_a_planner_written_against_select_alone_keeps_working():
+    from typing import ClassVar
+
+    from sigframe.components import Planner
+    from sigframe.registry import Params
+    from sigframe.types import Goal
+
+    class FirstFrontier(Planner):
+        """The first frontier, whatever the subgoal (a third party's planner from before the uncertainty)."""
+
+        name: ClassVar[str] = "first-frontier"
+
+        class Params(Params):
+            pass
+
+        def select(self, pose, frontiers, viewpoints, subgoal_xy):
+            return Goal(frontiers[0].xy, None, "frontier", 0.0) if frontiers else None
+
+    planner = FirstFrontier()
+    f = Frontier((3.0, 1.0), 10.0)
+    assert planner.select_under_uncertainty(Pose2D(0, 0, 0), [f], [], np.array([9.0, 9.0]), 4.0).xy == f.xy
+
+
 def test_prediction_std_matches_monte_carlo_and_grows_with_distance_over_spread():
     from sigframe.alignment import prediction_std
 
