@@ -775,7 +775,7 @@ def test_a_planner_written_against_select_alone_keeps_working():
     from typing import ClassVar
 
     from sigframe.components import Planner
-    from sigframe.registry import Params
+    from sigframe.registry import Params as NoParams
     from sigframe.types import Goal
 
     class FirstFrontier(Planner):
@@ -783,7 +783,7 @@ def test_a_planner_written_against_select_alone_keeps_working():
 
         name: ClassVar[str] = "first-frontier"
 
-        class Params(Params):
+        class Params(NoParams):
             pass
 
         def select(self, pose, frontiers, viewpoints, subgoal_xy):
