@@ -554,7 +554,7 @@ def _two_shop_truth():
 
 
 def test_misses_are_told_apart_by_how_the_robot_saw_their_signs(tmp_path, cli):
-    from sigframe.harness.misses import LineOfSight, missed_landmarks
+    from sigframe.harness.misses import CameraModel, LineOfSight, missed_landmarks
 
     truth = _two_shop_truth()
     sight = LineOfSight(truth)
@@ -566,11 +566,14 @@ def test_misses_are_told_apart_by_how_the_robot_saw_their_signs(tmp_path, cli):
             [2.0, 20.0, -3.0, -math.pi / 2],  # the same spot facing away: nothing in view
         ]
     )
-    misses = {m.name: m for m in missed_landmarks(truth, {"Alpha", "Beta", "Gamma"}, set(), poses, 70.0)}
+    camera = CameraModel(70.0, 55.0, 0.0, 1.2)
+    misses = {m.name: m for m in missed_landmarks(truth, {"Alpha", "Beta", "Gamma"}, set(), poses, camera)}
     assert misses["Alpha"].kind == "seen_well" and misses["Alpha"].best_view_m == pytest.approx(3.0, abs=0.01)
     assert misses["Beta"].kind == "far_or_askew" and misses["Beta"].best_view_angle_deg == pytest.approx(58.0, abs=0.1)
     assert misses["Gamma"].kind == "never_in_view" and misses["Gamma"].views == 0
-    assert [m.name for m in missed_landmarks(truth, {"Alpha", "Beta"}, {"Alpha"}, poses, 70.0)] == ["Beta"]
+    assert [m.name for m in missed_landmarks(truth, {"Alpha", "Beta"}, {"Alpha"}, poses, camera)] == ["Beta"]
+    under = np.array([[0.0, 15.0, 2.2, math.pi / 2]])  # 0.8 m in front: the sign 1.3 m up is above the frame
+    assert missed_landmarks(truth, {"Alpha"}, set(), under, camera)[0].kind == "never_in_view"
     res = cli("bench", "misses", tmp_path, "--out", tmp_path / "m")
     assert res.exit_code == 2 and "no finished trial" in res.output
 

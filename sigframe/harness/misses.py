@@ -2,7 +2,7 @@
 
 Scoring only (reads the world's truth and the robot's true trajectory). A
 landmark's sign is *in view* from a true pose when it lies within the
-camera's horizontal field of view, in front of the sign (it is read from the
+camera's fields of view (a sign overhead is out of the frame), in front of the sign (it is read from the
 side its normal points to), within ``VIEW_RANGE_M`` and with a clear line of
 sight over the true floor plan (shops, holes and walls block it; pedestrians
 are not counted). A miss with a view within ``READ_RANGE_M`` and within
@@ -64,20 +64,33 @@ class LineOfSight:
         return bool(inside.all() and self.free[rows, cols].all())
 
 
+@dataclass(frozen=True)
+class CameraModel:
+    """What decides whether a sign is in the camera's view: its fields of view, yaw on the base, height."""
+
+    hfov_deg: float
+    vfov_deg: float
+    yaw: float = 0.0  # of the optical axis from the base's heading
+    height_m: float = 1.2
+
+
 def sign_views(
-    sign: SignTruth, poses: np.ndarray, hfov_deg: float, camera_yaw: float, sight: LineOfSight
+    sign: SignTruth, poses: np.ndarray, camera: CameraModel, sight: LineOfSight
 ) -> list[tuple[float, float]]:
     """(distance, angle off the sign's normal in degrees) of every pose (t, x, y, yaw) the sign is in view from."""
     centre, normal = np.asarray(sign.centre[:2], float), np.asarray(sign.normal, float)
+    rise = float(sign.centre[2]) - camera.height_m
     out = []
     for _, x, y, yaw in poses:
         v = np.array([x, y]) - centre
         d = float(np.linalg.norm(v))
         if d < 1e-6 or d > VIEW_RANGE_M or float(v @ normal) <= 0:
             continue
+        if abs(math.degrees(math.atan2(rise, d))) > camera.vfov_deg / 2:  # above (or below) the frame
+            continue
         bearing = math.atan2(-v[1], -v[0])  # from the camera to the sign
-        off_axis = (bearing - yaw - camera_yaw + math.pi) % (2 * math.pi) - math.pi
-        if abs(off_axis) > math.radians(hfov_deg) / 2 or not sight.clear((x, y), centre):
+        off_axis = (bearing - yaw - camera.yaw + math.pi) % (2 * math.pi) - math.pi
+        if abs(off_axis) > math.radians(camera.hfov_deg) / 2 or not sight.clear((x, y), centre):
             continue
         out.append((d, math.degrees(math.acos(min(1.0, float(v @ normal) / d)))))
     return out
@@ -88,8 +101,7 @@ def missed_landmarks(
     names: set[str],
     recognised: set[str],
     poses: np.ndarray,
-    hfov_deg: float,
-    camera_yaw: float = 0.0,
+    camera: CameraModel,
 ) -> list[Miss]:
     """A Miss for every landmark of ``names`` with a sign in the world that is not in ``recognised``."""
     sight = LineOfSight(truth)
@@ -99,7 +111,7 @@ def missed_landmarks(
             signs.setdefault(s.text, []).append(s)
     misses = []
     for name in sorted(signs):
-        views = [v for s in signs[name] for v in sign_views(s, poses, hfov_deg, camera_yaw, sight)]
+        views = [v for s in signs[name] for v in sign_views(s, poses, camera, sight)]
         if not views:
             misses.append(Miss(name, "never_in_view", None, None, 0))
             continue
@@ -132,9 +144,11 @@ def trial_misses(folder: Path) -> list[Miss]:
     finally:
         env.close()
     recognised = set(metrics.get("recognized") or [])
-    R = robot.base_T_camera[:3, :3]
-    camera_yaw = math.atan2(R[1, 2], R[0, 2])
-    return missed_landmarks(truth, names, recognised, poses, robot.intrinsics.hfov_deg, camera_yaw)
+    T = robot.base_T_camera
+    camera = CameraModel(
+        robot.intrinsics.hfov_deg, robot.intrinsics.vfov_deg, math.atan2(T[1, 2], T[0, 2]), float(T[2, 3])
+    )
+    return missed_landmarks(truth, names, recognised, poses, camera)
 
 
 def misses_report(trials_root: Path, out: Path) -> dict[str, Any]:
