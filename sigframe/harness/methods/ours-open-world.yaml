@@ -1,4 +1,4 @@
-description: "Ours for the open world: open-set recognition (calibrated, zoomed second pass), the Kalman alignment that drops landmarks judged false, viewpoints with the hysteresis gain, Eq. 3 weighed by the alignment's uncertainty, the next landmark retired once its place is seen without it, weak signs looked at again before the search ends, viewpoints head-on to the wall a sign hangs on"
+description: "Ours for the open world: open-set recognition (calibrated, zoomed second pass; a name outside Eq. 1's h-hop neighbours accepted at 0.7), the Kalman alignment that drops landmarks judged false, viewpoints with the hysteresis gain, Eq. 3 weighed by the alignment's uncertainty, the next landmark retired once its place is seen without it, weak signs looked at again before the search ends, viewpoints head-on to the wall a sign hangs on"
 paper: beyond the paper (Table III's "Ours" with this project's open-world changes)
 set:
   - "spotter.params.zoom_regions=3"
@@ -6,7 +6,7 @@ set:
   - "recognizer.params.calibrated=true"
   - "recognizer.params.gamma_recall=0.5"
   - "run.viewpoint_min_score=0.2"
-  - "run.unrestricted_accept=0.9"
+  - "run.unrestricted_accept=0.7"
   - "aligner={name: kalman}"
   - "planner.params.viewpoint_hysteresis=true"
   - "run.subgoal_retire_seen=0.6"
