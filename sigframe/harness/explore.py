@@ -472,11 +472,12 @@ def _progress_figure(results, methods, columns, path: Path) -> None:
         here = [r for r in results if r["venue"] == venue and r["start"] == start and "metrics" in r]
         horizon = max((r["metrics"]["sim_time_s"] for r in here), default=1.0)
         grid = [horizon * i / 300 for i in range(301)]
-        for m in methods:
+        for k, m in enumerate(methods):
             curves = [sorted(r["metrics"].get("first_recognition_s", {}).values()) for r in here if r["method"] == m]
             if curves:
                 mean = [statistics.mean(sum(1 for t in times if t <= g) for times in curves) for g in grid]
-                ax.step(grid, mean, where="post", label=f"{m} ({len(curves)} trials)")
+                # a method keeps its colour in every panel, whichever methods a panel holds
+                ax.step(grid, mean, where="post", color=f"C{k % 10}", label=f"{m} ({len(curves)} trials)")
         oracle = next((r["oracle"] for r in here if r.get("oracle")), None)
         if oracle:
             ax.axvline(oracle["time_s"], color="0.4", ls="--", lw=1, label="oracle tour (all signs)")
