@@ -574,6 +574,8 @@ def test_misses_are_told_apart_by_how_the_robot_saw_their_signs(tmp_path, cli):
     assert [m.name for m in missed_landmarks(truth, {"Alpha", "Beta"}, {"Alpha"}, poses, camera)] == ["Beta"]
     under = np.array([[0.0, 15.0, 2.2, math.pi / 2]])  # 0.8 m in front: the sign 1.3 m up is above the frame
     assert missed_landmarks(truth, {"Alpha"}, set(), under, camera)[0].kind == "never_in_view"
+    tilted = CameraModel(70.0, 55.0, 0.0, 1.2, pitch_deg=40.0)  # looking up: the sign overhead is in the frame
+    assert missed_landmarks(truth, {"Alpha"}, set(), under, tilted)[0].kind == "seen_well"
     res = cli("bench", "misses", tmp_path, "--out", tmp_path / "m")
     assert res.exit_code == 2 and "no finished trial" in res.output
 

@@ -72,6 +72,7 @@ class CameraModel:
     vfov_deg: float
     yaw: float = 0.0  # of the optical axis from the base's heading
     height_m: float = 1.2
+    pitch_deg: float = 0.0  # of the optical axis above the horizontal (the simulated robot's camera: 12)
 
 
 def sign_views(
@@ -86,7 +87,7 @@ def sign_views(
         d = float(np.linalg.norm(v))
         if d < 1e-6 or d > VIEW_RANGE_M or float(v @ normal) <= 0:
             continue
-        if abs(math.degrees(math.atan2(rise, d))) > camera.vfov_deg / 2:  # above (or below) the frame
+        if abs(math.degrees(math.atan2(rise, d)) - camera.pitch_deg) > camera.vfov_deg / 2:  # above or below the frame
             continue
         bearing = math.atan2(-v[1], -v[0])  # from the camera to the sign
         off_axis = (bearing - yaw - camera.yaw + math.pi) % (2 * math.pi) - math.pi
@@ -145,8 +146,13 @@ def trial_misses(folder: Path) -> list[Miss]:
         env.close()
     recognised = set(metrics.get("recognized") or [])
     T = robot.base_T_camera
+    axis = T[:3, 2]  # the optical axis in the base frame
     camera = CameraModel(
-        robot.intrinsics.hfov_deg, robot.intrinsics.vfov_deg, math.atan2(T[1, 2], T[0, 2]), float(T[2, 3])
+        robot.intrinsics.hfov_deg,
+        robot.intrinsics.vfov_deg,
+        math.atan2(axis[1], axis[0]),
+        float(T[2, 3]),
+        math.degrees(math.atan2(axis[2], math.hypot(axis[0], axis[1]))),
     )
     return missed_landmarks(truth, names, recognised, poses, camera)
 
