@@ -183,7 +183,8 @@ class SignageAgent:
         due = obs.t - self._last_perception >= self.run.perception_period_s - 1e-9
         if due and obs.rgb is not None and obs.depth is not None:
             self._last_perception = obs.t
-            self.coverage.observe(self.grid, obs.world_T_camera, obs.intrinsics)
+            if self.run.subgoal_retire_seen is not None:  # only that rule reads what the camera has seen
+                self.coverage.observe(self.grid, obs.world_T_camera, obs.intrinsics)
             step.regions = self.parts.spotter.spot(obs.rgb)
             for inst in self.parts.fusion.integrate(step.regions, obs):
                 recognition = self._recognise(inst, obs.t)
