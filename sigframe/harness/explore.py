@@ -164,27 +164,44 @@ def shared_oracle(cfg, folder: Path) -> dict[str, Any]:
     return oracle
 
 
-def oracle_of(cfg) -> dict[str, Any]:
-    """The oracle tour of the config's environment from its start pose."""
+@dataclass(frozen=True)
+class WorldOfConfig:
+    """What scoring reads of a config's environment after its reset: the truth, the robot's true start pose,
+    the robot's spec and the venue map's names."""
+
+    truth: Any
+    start: Any
+    robot: Any
+    names: frozenset[str]
+
+
+def world_of(cfg, what: str) -> WorldOfConfig:
+    """Build the config's environment, reset it with the run's seed, read what scoring needs, close it;
+    ``what`` names the reader in the error an environment without ground truth gives."""
     from ..registry import Kind
-    from .oracle import oracle_tour
 
     env = cfg.components[Kind.ENVIRONMENT].build()
     try:
         env.reset(cfg.run.seed)
-        provider, robot = require_truth(env, "the oracle tour"), env.robot_spec()
-        truth = provider.truth()
-        names = {s.name for s in truth.shops} & set(env.venue_map().names)
-        return oracle_tour(
-            truth,
-            provider.true_pose(),
-            names,
-            speed_mps=robot.v_max,
-            view_distance_m=cfg.run.viewpoint_distance_m,
-            robot_radius_m=robot.radius_m,
-        ).as_dict()
+        provider = require_truth(env, what)
+        return WorldOfConfig(provider.truth(), provider.true_pose(), env.robot_spec(), frozenset(env.venue_map().names))
     finally:
         env.close()
+
+
+def oracle_of(cfg) -> dict[str, Any]:
+    """The oracle tour of the config's environment from its start pose."""
+    from .oracle import oracle_tour
+
+    world = world_of(cfg, "the oracle tour")
+    return oracle_tour(
+        world.truth,
+        world.start,
+        {s.name for s in world.truth.shops} & world.names,
+        speed_mps=world.robot.v_max,
+        view_distance_m=cfg.run.viewpoint_distance_m,
+        robot_radius_m=world.robot.radius_m,
+    ).as_dict()
 
 
 def _read_json(path: Path):

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..truth import SignTruth, WorldTruth, require_truth
+from ..truth import SignTruth, WorldTruth
 from .oracle import free_space
 
 VIEW_RANGE_M = 15.0
@@ -127,7 +127,7 @@ def trial_misses(folder: Path) -> list[Miss]:
     """The misses of a finished trial folder (its resolved config, metrics and trajectory): the world is built
     again from the config to read its truth."""
     from ..config import load_config
-    from ..registry import Kind
+    from .explore import world_of
 
     folder = Path(folder)
     for needed in ("config.resolved.yaml", "metrics.json", "trajectory.json"):
@@ -137,13 +137,8 @@ def trial_misses(folder: Path) -> list[Miss]:
     metrics = json.loads((folder / "metrics.json").read_text(encoding="utf-8"))
     trajectory = json.loads((folder / "trajectory.json").read_text(encoding="utf-8"))
     poses = np.asarray(trajectory.get("true_trajectory") or [], float).reshape(-1, 4)
-    env = cfg.components[Kind.ENVIRONMENT].build()
-    try:
-        env.reset(cfg.run.seed)
-        truth = require_truth(env, "the missed-landmark analysis").truth()
-        robot, names = env.robot_spec(), set(env.venue_map().names)
-    finally:
-        env.close()
+    world = world_of(cfg, "the missed-landmark analysis")
+    truth, robot, names = world.truth, world.robot, set(world.names)
     recognised = set(metrics.get("recognized") or [])
     T = robot.base_T_camera
     axis = T[:3, 2]  # the optical axis in the base frame
