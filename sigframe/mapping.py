@@ -76,6 +76,15 @@ class OccupancyGrid:
         ok = dist >= robot_radius
         return ok & ((s == FREE) | (allow_unknown & (s == UNKNOWN)))
 
+    def occupied_within(self, xy, radius_m: float) -> np.ndarray:
+        """(N, 2) (row, col) of the occupied cells within ``radius_m`` of the world point ``xy``."""
+        c = self.to_cell(np.asarray(xy, float)[:2][None])[0]
+        k = int(math.ceil(radius_m / self.resolution))
+        r0, c0 = max(0, c[0] - k), max(0, c[1] - k)
+        rows, cols = np.nonzero(self.log_odds[r0 : c[0] + k + 1, c0 : c[1] + k + 1] >= self.occupied_above)
+        cells = np.stack([rows + r0, cols + c0], axis=1)
+        return cells[np.sum((cells - c) ** 2, axis=1) <= k * k]
+
     def note_written(self, cells: np.ndarray) -> None:
         """Grow ``known_box`` over (N, 2) cells just written, so known_window need not scan the grid."""
         if not len(cells):

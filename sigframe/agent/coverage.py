@@ -57,22 +57,14 @@ class CameraCoverage:
         Walls seen count with their neighbours (rays a degree apart miss cells
         between them at range): a wall cell is seen when one within two cells is.
         """
-        c = grid.to_cell(np.asarray(xy, float)[None])[0]
-        k = int(math.ceil(radius_m / grid.resolution))
-        r0, r1 = max(0, c[0] - k), min(grid.shape[0], c[0] + k + 1)
-        c0, c1 = max(0, c[1] - k), min(grid.shape[1], c[1] + k + 1)
-        rows, cols = np.nonzero(grid.log_odds[r0:r1, c0:c1] >= grid.occupied_above)
-        rows, cols = rows + r0, cols + c0
-        near = (rows - c[0]) ** 2 + (cols - c[1]) ** 2 <= k * k
-        rows, cols = rows[near], cols[near]
-        if not len(rows):
+        walls = grid.occupied_within(xy, radius_m)
+        if not len(walls):
             return 0, 0.0
-        world = grid.to_world(np.stack([rows, cols], axis=1))
         seen = 0
-        for x, y in world:
+        for x, y in grid.to_world(walls):
             key = self._key(grid, (x, y))
             seen += any((key[0] + dr, key[1] + dc) in self._seen for dr in range(-2, 3) for dc in range(-2, 3))
-        return len(rows), seen / len(rows)
+        return len(walls), seen / len(walls)
 
     @staticmethod
     def _key(grid: OccupancyGrid, xy) -> tuple[int, int]:

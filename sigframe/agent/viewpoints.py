@@ -36,13 +36,7 @@ def facade_normal(
     A sign read only from askew views has a viewing direction far from its
     facade's normal; a viewpoint along the facade normal looks at it head-on.
     """
-    c = grid.to_cell(np.asarray(centroid[:2], float)[None])[0]
-    k = int(math.ceil(radius_m / grid.resolution))
-    r0, c0 = max(0, c[0] - k), max(0, c[1] - k)
-    window = grid.log_odds[r0 : c[0] + k + 1, c0 : c[1] + k + 1]
-    rows, cols = np.nonzero(window >= grid.occupied_above)
-    cells = np.stack([rows + r0, cols + c0], axis=1)
-    cells = cells[np.sum((cells - c) ** 2, axis=1) <= k * k]
+    cells = grid.occupied_within(centroid, radius_m)
     if len(cells) * grid.resolution < min_wall_m:
         return None
     pts = grid.to_world(cells)
