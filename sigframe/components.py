@@ -237,6 +237,11 @@ class Planner(Component, abc.ABC):
         so a planner that implements only :meth:`select` keeps working."""
         return self.select(pose, frontiers, viewpoints, subgoal_xy)
 
+    def observe_map(self, grid: OccupancyGrid) -> None:
+        """The occupancy grid as known at this replanning, told before :meth:`select_under_uncertainty`.
+
+        Planners whose utilities read the map (distances along it) keep it; the default ignores it."""
+
     def progress_utility(self, metres: float) -> float:
         """Utility a goal has gained by the robot getting ``metres`` closer to it (goal commitment).
 

@@ -776,6 +776,43 @@ def test_the_alignments_uncertainty_weighs_eq3_between_direction_and_gain():
     assert weighed.direction_weight(p, None, 1.0) == 0.0  # no g: gain only, as before two landmarks
 
 
+def _dead_end_grid():
+    """A 40 x 30 m hall: the robot at (5, 15) between a corridor east that ends at a wall (x = 25) and one
+    north that turns east above the wall to g's side; everything else unknown."""
+    g = OccupancyGrid.empty((0, 0, 40, 30), 0.1)
+    lo = g.log_odds
+    lo[130:170, 20:240] = -2.0  # corridor east, y 13-17, x 2-24
+    lo[125:130, 20:250] = lo[170:175, 80:250] = 3.0  # its walls; the north one opens at x 2-8
+    lo[125:260, 240:250] = 3.0  # the dead end at x = 24-25, up to y = 26
+    lo[170:220, 20:80] = -2.0  # corridor north, x 2-8, y 17-22
+    lo[125:260, 10:20] = 3.0  # the west wall of both
+    return g
+
+
+def test_the_geodesic_direction_leads_around_a_dead_end_toward_g():
+    grid = _dead_end_grid()
+    g = np.array([32.0, 15.0])  # beyond the dead end
+    p, pose = np.array([5.0, 15.0]), Pose2D(5.0, 15.0, 0.0)
+    east = Frontier((23.5, 15.0), 28.3)  # the corridor's end, in line with g: a wall there, nothing beyond
+    north = Frontier((5.0, 21.5), 28.3)  # where the way around begins
+    straight = REG.build("planner", "signage-aware")
+    geodesic = REG.build("planner", "signage-aware", direction="geodesic")
+    # the paper's cosine: east points at g, north is square to it
+    assert straight.select_under_uncertainty(pose, [east, north], [], g, None).xy == east.xy
+    geodesic.observe_map(grid)
+    toward = geodesic._geodesic_progress(p, g)
+    assert toward(np.array(north.xy)) > 0.4  # going north shortens the way to g by half the way there
+    assert toward(np.array(east.xy)) < 0  # going east lengthens it: the way to g turns back from there
+    assert geodesic.select_under_uncertainty(pose, [east, north], [], g, None).xy == north.xy
+    # g inside a closed room's wall (a shop's place in a block whose facade is mapped): the way there crosses
+    # the wall once whichever way it goes, so the side facing g is still toward it
+    room = room_grid()
+    room.log_odds[30:70, 98:100] = 3.0
+    geodesic.observe_map(room)
+    toward = geodesic._geodesic_progress(np.array([5.0, 5.0]), np.array([15.0, 5.0]))
+    assert toward(np.array([9.0, 5.0])) > 0.9 and toward(np.array([1.0, 5.0])) < -0.9
+
+
 def test_a_planner_written_against_select_alone_keeps_working():
     from typing import ClassVar
 
@@ -1063,6 +1100,21 @@ def test_method_presets_validate_and_bad_ones_are_refused(tmp_path, cli):
     own = tmp_path / "slow.yaml"
     own.write_text("description: slower robot\nset: [environment.params.robot.v_max=0.4]\n")
     assert Method.parse(str(own)) == Method("slow", ("environment.params.robot.v_max=0.4",), "slower robot")
+    # an ablation extends a preset and names only what it changes; a file of one's own may extend one beside it
+    strict = Method.parse("ours-open-world-strict").overrides
+    assert strict[: len(Method.parse("ours-open-world").overrides)] == Method.parse("ours-open-world").overrides
+    assert strict[-1] == "run.unrestricted_accept=0.9"
+    (tmp_path / "slower.yaml").write_text("extends: slow\nset: [run.max_sim_time_s=60]\n")
+    assert Method.parse(str(tmp_path / "slower.yaml")).overrides == (
+        "environment.params.robot.v_max=0.4",
+        "run.max_sim_time_s=60",
+    )
+    (tmp_path / "loop.yaml").write_text("extends: loop\nset: []\n")
+    with pytest.raises(ConfigError, match="extends itself in a loop"):
+        Method.parse(str(tmp_path / "loop.yaml"))
+    (tmp_path / "orphan.yaml").write_text("extends: nowhere\nset: []\n")
+    with pytest.raises(ConfigError, match="extends 'nowhere': no such preset.*shipped: .*ours-open-world"):
+        Method.parse(str(tmp_path / "orphan.yaml"))
     own.write_text("description: x\nsett: []\n")
     with pytest.raises(ConfigError, match="unknown keys sett"):
         Method.parse(str(own))

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import math
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import numpy as np
 from pydantic import ConfigDict, Field
 
 from sigframe import hookimpl
 from sigframe.components import Planner
+from sigframe.mapping import OccupancyGrid
 from sigframe.registry import Params
 from sigframe.types import Frontier, Goal, Viewpoint
+
+from .geodesic import GeodesicProgress
 
 
 def directional_heuristic(p: np.ndarray, f: np.ndarray, g: np.ndarray) -> float:
@@ -52,7 +55,8 @@ class SignageAwarePlanner(_DistanceCostPlanner):
     landmark; before two landmarks are found (no subgoal), and within
     ``near_subgoal_m`` of the subgoal, h is replaced by the normalised
     information gain G. With ``subgoal_uncertainty``, h is blended with G by
-    how well the alignment pins g down. U_v = beta s_v - eta d(p, v) for
+    how well the alignment pins g down; with ``direction: geodesic``, h is
+    measured along the map as known (:mod:`.geodesic`). U_v = beta s_v - eta d(p, v) for
     viewpoints. The candidate of highest utility U (Eq. 5) is the next best pose.
     """
 
@@ -79,6 +83,28 @@ class SignageAwarePlanner(_DistanceCostPlanner):
             "about the bearing error's tangent), so a loose alignment steers by information gain and a tight one "
             "by the venue map (beyond the paper; false: Eq. 3 as written)",
         )
+        direction: Literal["straight", "geodesic"] = Field(
+            "straight",
+            description="how Eq. 3's h(f) measures going toward g: 'straight', the cosine between the straight "
+            "ways to f and to g (the paper); 'geodesic', the share of the way to f that shortens the way to g "
+            "along the map as known, unknown space counted free (beyond the paper: a corridor toward g that "
+            "ends at a wall no longer leads there)",
+        )
+        geodesic_cell_m: float = Field(
+            1.0, gt=0, le=5, description="cell of the coarse grid the geodesic direction is measured on (m)"
+        )
+        geodesic_wall_m: float = Field(
+            50.0,
+            ge=0,
+            le=10_000,
+            description="what crossing a mapped wall counts as in the geodesic direction (m): g, a shop's place, "
+            "is often inside a block whose facade is mapped",
+        )
+
+    _grid: OccupancyGrid | None = None
+
+    def observe_map(self, grid: OccupancyGrid) -> None:
+        self._grid = grid
 
     def direction_weight(self, p: np.ndarray, subgoal: np.ndarray | None, subgoal_std: float | None) -> float:
         """How much of a frontier's drive is Eq. 3's direction toward g (the rest: information gain)."""
@@ -93,14 +119,21 @@ class SignageAwarePlanner(_DistanceCostPlanner):
         return d * d / (d * d + subgoal_std * subgoal_std) if d > 0 else 0.0
 
     def frontier_utility(
-        self, p: np.ndarray, f: Frontier, subgoal: np.ndarray | None, subgoal_std: float | None = None
+        self,
+        p: np.ndarray,
+        f: Frontier,
+        subgoal: np.ndarray | None,
+        subgoal_std: float | None = None,
+        toward_subgoal: GeodesicProgress | None = None,
     ) -> float:
+        """Eq. 3 for one frontier; ``toward_subgoal`` measures h along the map (``direction: geodesic``)."""
         q = self.params
         fx = np.asarray(f.xy)
         w = self.direction_weight(p, subgoal, subgoal_std)
         drive = (1.0 - w) * min(1.0, f.gain / q.gain_norm_m2)
         if w > 0:
-            drive += w * directional_heuristic(p, fx, subgoal)
+            h = toward_subgoal(fx) if toward_subgoal is not None else directional_heuristic(p, fx, subgoal)
+            drive += w * h
         return q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * drive - q.eta * float(np.linalg.norm(p - fx))
 
     def viewpoint_utility(self, p: np.ndarray, v: Viewpoint) -> float:
@@ -114,9 +147,10 @@ class SignageAwarePlanner(_DistanceCostPlanner):
 
     def select_under_uncertainty(self, pose, frontiers, viewpoints, subgoal_xy, subgoal_std_m):
         p = np.array([pose.x, pose.y])
+        toward = self._geodesic_progress(p, subgoal_xy) if frontiers else None
         best: Goal | None = None
         for f in frontiers:
-            u = self.frontier_utility(p, f, subgoal_xy, subgoal_std_m)
+            u = self.frontier_utility(p, f, subgoal_xy, subgoal_std_m, toward)
             if best is None or u > best.utility:
                 best = Goal(f.xy, None, "frontier", u)
         for v in viewpoints:
@@ -124,6 +158,13 @@ class SignageAwarePlanner(_DistanceCostPlanner):
             if best is None or u > best.utility:
                 best = Goal((v.pose.x, v.pose.y), v.pose.yaw, "viewpoint", u, v.instance_id)
         return best
+
+    def _geodesic_progress(self, p: np.ndarray, subgoal: np.ndarray | None) -> GeodesicProgress | None:
+        """The geodesic h of this replanning, or None for the straight cosine (not asked for, no g, or no map
+        told yet)."""
+        if self.params.direction != "geodesic" or subgoal is None or self._grid is None:
+            return None
+        return GeodesicProgress(self._grid, p, subgoal, self.params.geodesic_cell_m, self.params.geodesic_wall_m)
 
 
 class RrtExplorationPlanner(_DistanceCostPlanner):

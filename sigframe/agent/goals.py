@@ -95,6 +95,7 @@ class GoalKeeper:
         frontiers = [f for f in detected if not self._is_set_aside(f.xy, t)]
         candidates = [v for v in viewpoints if v.instance_id not in self.visited]
         self.frontiers_detected = len(detected)
+        self.planner.observe_map(grid)
         best = self.planner.select_under_uncertainty(pose, frontiers, candidates, subgoal, subgoal_std)
         self._give_up_if_slow(pose, t, reached)
         self._choose(best, frontiers, candidates, pose, t, reached)

@@ -2,9 +2,12 @@
 
 A method is a label plus the ``--set`` overrides that turn a venue config into
 it, so compared methods differ only in plugin names and params. Presets are
-YAML files (``description``, ``paper``, ``set``) in this package's
-``methods/`` folder; a ``--method`` may also name a preset file of one's own
-(``--method my-method.yaml``) or be written inline (``'LABEL: KEY=VALUE ...'``).
+YAML files (``description``, ``paper``, ``set``, and optionally ``extends``:
+the preset whose overrides come first, so an ablation names only what it
+changes) in this package's ``methods/`` folder; a ``--method`` may also name a
+preset file of one's own (``--method my-method.yaml``, whose ``extends`` may be
+a shipped preset or a file beside it) or be written inline
+(``'LABEL: KEY=VALUE ...'``).
 """
 
 from __future__ import annotations
@@ -48,8 +51,12 @@ class Method:
         return cls(label, overrides)
 
 
-def read_method(path: Path) -> Method:
+def read_method(path: Path, _seen: tuple[Path, ...] = ()) -> Method:
     """A method preset file; its label is the file's stem."""
+    path = Path(path)
+    if path.resolve() in _seen:
+        chain = " -> ".join(p.stem for p in (*_seen, path.resolve()))
+        raise ConfigError(f"{path}: extends itself in a loop ({chain})")
     try:
         doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -58,14 +65,27 @@ def read_method(path: Path) -> Method:
         raise ConfigError(f"{path}: malformed YAML: {err}") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("set", []), list):
         raise ConfigError(f"{path}: a method is a mapping with 'description', 'paper' and a list 'set' of KEY=VALUE")
-    unknown = set(doc) - {"description", "paper", "set"}
+    unknown = set(doc) - {"description", "paper", "set", "extends"}
     if unknown:
-        raise ConfigError(f"{path}: unknown keys {', '.join(sorted(unknown))}; allowed: description, paper, set")
+        raise ConfigError(
+            f"{path}: unknown keys {', '.join(sorted(unknown))}; allowed: description, paper, set, extends"
+        )
     overrides = tuple(str(o) for o in doc.get("set") or [])
     bad = [o for o in overrides if "=" not in o]
     if bad:
         raise ConfigError(f"{path}: set: entries must be KEY=VALUE, got {', '.join(bad)}")
-    return Method(Path(path).stem, overrides, str(doc.get("description", "")), str(doc.get("paper", "")))
+    if doc.get("extends") is not None:
+        overrides = _base_of(path, str(doc["extends"]), (*_seen, path.resolve())).overrides + overrides
+    return Method(path.stem, overrides, str(doc.get("description", "")), str(doc.get("paper", "")))
+
+
+def _base_of(path: Path, base: str, seen: tuple[Path, ...]) -> Method:
+    """The preset ``base`` that ``path`` extends: a file beside it, else a shipped preset."""
+    for candidate in (path.parent / base, path.parent / f"{base}.yaml", PRESETS / f"{base}.yaml"):
+        if candidate.is_file():
+            return read_method(candidate, seen)
+    shipped = ", ".join(p.stem for p in sorted(PRESETS.glob("*.yaml")))
+    raise ConfigError(f"{path}: extends {base!r}: no such preset beside it or shipped (shipped: {shipped})")
 
 
 def presets() -> list[Method]:

@@ -1,15 +1,5 @@
-description: "Ours for the open world with Eq. 1's h-hop restriction held strictly (a name outside the neighbours accepted only at 0.9, as in ours-open-set): open-set recognition (calibrated, zoomed second pass), the Kalman alignment that drops landmarks judged false, viewpoints with the hysteresis gain, Eq. 3 weighed by the alignment's uncertainty, the next landmark retired once its place is seen without it, weak signs looked at again before the search ends, viewpoints head-on to the wall a sign hangs on"
+description: "ours-open-world with Eq. 1's h-hop restriction held strictly: a name outside the neighbours accepted only at 0.9, as in ours-open-set"
 paper: beyond the paper (the ablation of ours-open-world's acceptance outside the h-hop neighbours)
+extends: ours-open-world
 set:
-  - "spotter.params.zoom_regions=3"
-  - "recognizer.params.string_weight=0.3"
-  - "recognizer.params.calibrated=true"
-  - "recognizer.params.gamma_recall=0.5"
-  - "run.viewpoint_min_score=0.2"
   - "run.unrestricted_accept=0.9"
-  - "aligner={name: kalman}"
-  - "planner.params.viewpoint_hysteresis=true"
-  - "run.subgoal_retire_seen=0.6"
-  - "planner.params.subgoal_uncertainty=true"
-  - "run.revisit_min_score=0.0"
-  - "run.viewpoint_facing=facade"

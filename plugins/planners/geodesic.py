@@ -1,0 +1,117 @@
+"""Eq. 3's direction toward g measured along the map as known, not in a straight line.
+
+The paper's heuristic h(f) is the cosine between the ways from the robot p to
+a frontier f and to the next landmark g: the share of a step toward f that is
+a step toward g, as the crow flies. In a mall the crow's way to g crosses shop
+blocks, so the frontier straight ahead of g can be a dead end (a corridor that
+runs toward g and stops at a wall). :class:`GeodesicProgress` asks the same
+question along the map: with D_g the shortest distance to g through the map
+(unknown space counted free: optimistic, as frontier exploration is; a wall
+crossed counts as ``wall_m`` metres, since g is a shop's place on the venue
+map, often inside the block whose facade is already mapped, and a crossing
+may be a door the map has not opened yet) and D_p the same distance from the
+robot,
+
+    h_geo(f) = (D_g(p) - D_g(f)) / D_p(f)  in [-1, 1],
+
+1 when f lies on a shortest way to g, -1 when going to f takes the robot
+straight away from it. Both fields come from one Dijkstra-like wavefront each
+(scikit-image's minimum-cost-path), on a coarse copy of the grid in which a
+cell is a wall when any of its fine cells is occupied.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from skimage.graph import MCP_Geometric
+
+from sigframe.mapping import OccupancyGrid
+
+
+class GeodesicProgress:
+    """h_geo(f) for one replanning: the map, the robot p and the subgoal g, read once."""
+
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        p: np.ndarray,
+        g: np.ndarray,
+        cell_m: float = 1.0,
+        wall_m: float = 50.0,
+        margin_m: float = 10.0,
+    ) -> None:
+        self.p, self.g = np.asarray(p, float)[:2], np.asarray(g, float)[:2]
+        k = max(1, int(round(cell_m / grid.resolution)))
+        self.cell_m = k * grid.resolution
+        blocked, self.origin = _coarse_walls(grid, k, self._window(grid, margin_m))
+        # MCP charges a step the mean of its two cells' costs: crossing a one-cell wall costs about wall_m
+        costs = np.where(blocked, max(1.0, wall_m / self.cell_m), 1.0)
+        self.shape, self._blocked = blocked.shape, blocked
+        self.to_g = _wavefront(costs, self._cell(self.g)) * self.cell_m
+        self.to_p = _wavefront(costs, self._cell(self.p)) * self.cell_m
+        self.d_g_at_p = self._value(self.to_g, self.p)
+
+    def __call__(self, f: np.ndarray) -> float:
+        """h_geo(f); 0 (neither toward g nor away) for a frontier in the robot's own cell."""
+        to_f = self._value(self.to_p, f)
+        if to_f < 1e-9:
+            return 0.0
+        return float(np.clip((self.d_g_at_p - self._value(self.to_g, f)) / to_f, -1.0, 1.0))
+
+    # ------------------------------------------------------------ the coarse grid
+
+    def _window(self, grid: OccupancyGrid, margin_m: float) -> tuple[float, float, float, float]:
+        """World box over every known cell, p and g, with a margin: the field need not see the rest."""
+        rs, cs = grid.known_window(0)
+        x0 = grid.origin[0] + cs.start * grid.resolution
+        y0 = grid.origin[1] + rs.start * grid.resolution
+        x1 = grid.origin[0] + cs.stop * grid.resolution
+        y1 = grid.origin[1] + rs.stop * grid.resolution
+        xs = [x0, x1, self.p[0], self.g[0]] if cs.stop > cs.start else [self.p[0], self.g[0]]
+        ys = [y0, y1, self.p[1], self.g[1]] if rs.stop > rs.start else [self.p[1], self.g[1]]
+        return min(xs) - margin_m, min(ys) - margin_m, max(xs) + margin_m, max(ys) + margin_m
+
+    def _cell(self, xy: np.ndarray) -> tuple[int, int]:
+        c = int(math.floor((xy[0] - self.origin[0]) / self.cell_m))
+        r = int(math.floor((xy[1] - self.origin[1]) / self.cell_m))
+        return min(max(r, 0), self.shape[0] - 1), min(max(c, 0), self.shape[1] - 1)
+
+    def _value(self, field: np.ndarray, xy: np.ndarray) -> float:
+        """The field at ``xy``'s coarse cell, or, when that cell is a wall (a frontier or the robot beside a
+        wall shares its coarse cell), the least of its open 3x3 neighbours: never a wall's own value, which
+        may come from its other side."""
+        r, c = self._cell(np.asarray(xy, float))
+        if not self._blocked[r, c]:
+            return float(field[r, c])
+        window = (slice(max(0, r - 1), r + 2), slice(max(0, c - 1), c + 2))
+        values = np.where(self._blocked[window], np.inf, field[window])
+        return float(values.min()) if np.isfinite(values).any() else float(field[r, c])
+
+
+def _coarse_walls(
+    grid: OccupancyGrid, k: int, box: tuple[float, float, float, float]
+) -> tuple[np.ndarray, tuple[float, float]]:
+    """Coarse cells of k x k fine cells over the world ``box``: True where any fine cell is occupied.
+
+    Outside the grid every cell is unknown, so open. Returns the mask and its origin (world x, y)."""
+    x0, y0, x1, y1 = box
+    c0 = int(math.floor((x0 - grid.origin[0]) / grid.resolution / k)) * k
+    r0 = int(math.floor((y0 - grid.origin[1]) / grid.resolution / k)) * k
+    cols = int(math.ceil((x1 - grid.origin[0]) / grid.resolution / k)) * k - c0
+    rows = int(math.ceil((y1 - grid.origin[1]) / grid.resolution / k)) * k - r0
+    occupied = np.zeros((rows, cols), bool)
+    gr0, gc0 = max(0, r0), max(0, c0)
+    gr1, gc1 = min(grid.shape[0], r0 + rows), min(grid.shape[1], c0 + cols)
+    if gr1 > gr0 and gc1 > gc0:
+        occupied[gr0 - r0 : gr1 - r0, gc0 - c0 : gc1 - c0] = grid.log_odds[gr0:gr1, gc0:gc1] >= grid.occupied_above
+    coarse = occupied.reshape(rows // k, k, cols // k, k).any(axis=(1, 3))
+    origin = (grid.origin[0] + c0 * grid.resolution, grid.origin[1] + r0 * grid.resolution)
+    return coarse, origin
+
+
+def _wavefront(costs: np.ndarray, source: tuple[int, int]) -> np.ndarray:
+    """Least 8-connected cost (in cells) from ``source`` to every cell."""
+    cumulative, _ = MCP_Geometric(costs, fully_connected=True).find_costs([source])
+    return cumulative
