@@ -98,6 +98,15 @@ class RunSection(BaseModel):
         description="once no frontier is left, text instances scoring this much (below viewpoint_min_score) get "
         "viewpoints too: seen-but-unread signs are looked at again before the search ends explored (null: never)",
     )
+    predicted_viewpoint_score: float | None = Field(
+        None,
+        ge=0,
+        le=1,
+        description="s_v of a viewpoint facing the wall nearest to where the aligned venue map puts the next "
+        "landmark g (and, once no frontier is left, every landmark not found yet), once that wall is mapped: "
+        "the venue map exploited like a sign candidate; g is retired once it was looked at from there and "
+        "not read (beyond the paper; null: no such viewpoints)",
+    )
     subgoal_max_std_m: float | None = Field(
         None,
         gt=0,
@@ -172,6 +181,13 @@ class ControlSection(BaseModel):
         gt=0,
         le=100,
         description="the walls within this of the next landmark's predicted place are where its sign would be",
+    )
+    predicted_place_radius_m: float = Field(
+        8.0,
+        gt=0,
+        le=100,
+        description="a predicted-place viewpoint (run.predicted_viewpoint_score) faces a wall mapped within this "
+        "of the landmark's predicted place (a shop's place on the venue map may lie deep in its block)",
     )
     subgoal_seen_min_walls_m: float = Field(
         2.0,

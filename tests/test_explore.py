@@ -647,6 +647,9 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent.alignment, agent.last_id, agent.found, agent.subgoals = None, None, {}, []
     agent._passed, agent._near_since, agent.retired = {}, {}, []
     agent.coverage = CameraCoverage(agent.control.read_range_m)
+    agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1)
+    agent.place_viewpoint_id = {lm.id: -1 - k for k, lm in enumerate(venue.landmarks)}
+    agent.subgoal, agent.next_id = None, None
     return agent
 
 
@@ -757,6 +760,44 @@ def test_the_next_landmark_is_retired_once_its_place_is_seen_without_it_and_come
     paper = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None)
     paper.parts.mapper, paper.coverage = agent.parts.mapper, agent.coverage
     assert _subgoal(paper, "L1", {"L0", "L1"}, T, far, 512.0) == pytest.approx([20.0, 0.0])
+
+
+def test_a_viewpoint_faces_the_wall_at_a_landmarks_predicted_place_and_g_is_retired_once_looked_at():
+    from types import SimpleNamespace
+
+    from sigframe.agent.viewpoints import predicted_place_viewpoint
+
+    grid = _corridor_grid()  # walls at y = -3 and 3
+    # a shop's place behind the wall at y = 3 (inside its block): stand 3 m in front of the facade, facing it
+    pose = predicted_place_viewpoint(grid, (20.0, 6.0), radius_m=8.0, distance_m=3.0)
+    assert pose is not None and pose.x == pytest.approx(20.0, abs=0.3) and pose.y == pytest.approx(0.0, abs=0.3)
+    assert math.sin(pose.yaw) == pytest.approx(1.0, abs=0.05)
+    assert predicted_place_viewpoint(grid, (20.0, 20.0), radius_m=8.0, distance_m=3.0) is None  # no wall mapped
+
+    venue, route, venue_xy = _line_venue()
+    agent = _bare_agent(venue, route, venue_xy, predicted_viewpoint_score=0.5, subgoal_patience_s=None)
+    agent.parts.mapper = SimpleNamespace(grid=grid)
+    agent.alignment = T = Similarity2D(0.1, 0.0, (0.0, 6.0))  # L2 behind the wall at (20, 6), L3 at (30, 6)
+    far = Pose2D(2.0, 0.0, 0.0)
+    agent.subgoal = _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.0)
+    (v,) = agent._predicted_place_viewpoints()
+    assert v.instance_id == agent.place_viewpoint_id["L2"] < 0 and v.score == 0.5
+    assert (v.pose.x, v.pose.y) == pytest.approx((20.0, 0.0), abs=0.3)
+    agent.goals.frontiers_detected = 0  # nothing left to explore: every landmark not found gets one
+    assert {w.instance_id for w in agent._predicted_place_viewpoints()} == {
+        agent.place_viewpoint_id[i] for i in ("L2", "L3", "L4")
+    }
+    # looked at from there and not read: g moves on to L3; back, to be looked at again, once the fit moves it
+    agent.goals.visited.add(v.instance_id)
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 20.0) == pytest.approx([20.0, 6.0])  # retired at this step
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 21.0) == pytest.approx([30.0, 6.0])
+    assert [name for _, name in agent.retired] == ["shop2"]
+    moved = Similarity2D(0.1, 0.0, (0.0, -6.0))
+    assert _subgoal(agent, "L1", {"L0", "L1"}, moved, far, 30.0) == pytest.approx([20.0, -6.0])
+    assert v.instance_id not in agent.goals.visited
+    off = _bare_agent(venue, route, venue_xy)  # the default: no such viewpoints
+    off.alignment, off.subgoal, off.next_id = T, np.array([20.0, 6.0]), "L2"
+    assert off._predicted_place_viewpoints() == []
 
 
 def test_the_alignments_uncertainty_weighs_eq3_between_direction_and_gain():

@@ -15,7 +15,7 @@ from ..signage import SignageMap, TextInstance, candidate_names
 from ..types import Frontier, Goal, Observation, PathCommand, Pose2D, RobotSpec, TextRegion, VelocityCommand, Viewpoint
 from .coverage import CameraCoverage
 from .goals import GoalKeeper
-from .viewpoints import sign_viewpoints
+from .viewpoints import predicted_place_viewpoint, sign_viewpoints
 
 if TYPE_CHECKING:
     from ..components import (
@@ -114,6 +114,7 @@ class SignageAgent:
         self.subgoal: np.ndarray | None = None
         self.subgoals: list[tuple[float, str, float, float]] = []  # t, landmark id, x, y
         self.subgoal_std: float | None = None  # m, of where the alignment puts g
+        self.next_id: str | None = None  # the route landmark g stands for
         # route landmarks passed over for now (see _subgoal): id -> None (passed by patience) or the predicted
         # place that was seen without its sign
         self._passed: dict[str, np.ndarray | None] = {}
@@ -138,6 +139,8 @@ class SignageAgent:
         self.id_of_name: dict[str, str] = {}
         for lm in venue.landmarks:
             self.id_of_name.setdefault(lm.name, lm.id)
+        # predicted-place viewpoints share the visited set with text instances (ids >= 0): negative ids
+        self.place_viewpoint_id = {lm.id: -1 - k for k, lm in enumerate(venue.landmarks)}
 
     def step(self, obs: Observation) -> AgentStep:
         """Algorithm 1 on one observation: the command to execute, or why the search is over."""
@@ -238,7 +241,7 @@ class SignageAgent:
         min_score = run.viewpoint_min_score
         if run.revisit_min_score is not None and self.goals.frontiers_detected == 0:
             min_score = min(min_score, run.revisit_min_score)  # nothing left to explore: look again at weak ones
-        return sign_viewpoints(
+        viewpoints = sign_viewpoints(
             self.parts.fusion.instances,
             confirmed,
             self.grid,
@@ -249,6 +252,29 @@ class SignageAgent:
             run.viewpoint_distance_m,
             run.viewpoint_facing,
         )
+        return viewpoints + self._predicted_place_viewpoints()
+
+    def _predicted_place_viewpoints(self) -> list[Viewpoint]:
+        """Viewpoints facing the walls at the predicted places of g and, once nothing is left to explore, of
+        every landmark not found yet (run.predicted_viewpoint_score)."""
+        score, T = self.run.predicted_viewpoint_score, self.alignment
+        if score is None or T is None:
+            return []
+        wanted = [self.next_id] if self.subgoal is not None and self.next_id is not None else []
+        if self.goals.frontiers_detected == 0:
+            wanted += [lid for lid in self.place_viewpoint_id if lid not in self.found and lid not in wanted]
+        out = []
+        for lid in wanted:
+            vid = self.place_viewpoint_id[lid]
+            if vid in self.goals.visited:
+                continue
+            place = T.apply(self.venue_xy[lid])[0]
+            pose = predicted_place_viewpoint(
+                self.grid, place, self.control.predicted_place_radius_m, self.run.viewpoint_distance_m
+            )
+            if pose is not None:
+                out.append(Viewpoint(pose, score, vid))
+        return out
 
     # ------------------------------------------------------------ the venue map in the world (IV-C)
 
@@ -301,14 +327,16 @@ class SignageAgent:
             for lid in patient:
                 del self._passed[lid]
             nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
-        self.subgoal_std = None
+        self.subgoal_std, self.next_id = None, nxt
         if nxt is None:
             return None
         g = T.apply(self.venue_xy[nxt])[0]
         if not self.subgoals or self.subgoals[-1][1] != nxt:
             self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
-        if self._place_seen(g):
-            log.info("t=%.1f retiring landmark %s: its predicted place was seen and no sign of it read", t, nxt)
+        looked_at = self.place_viewpoint_id[nxt] in self.goals.visited
+        if looked_at or self._place_seen(g):
+            how = "looked at from its predicted-place viewpoint" if looked_at else "seen"
+            log.info("t=%.1f retiring landmark %s: its predicted place was %s and no sign of it read", t, nxt, how)
             self._passed[nxt] = g
             self.retired.append((t, self.venue.landmark(nxt).name))
         elif (
@@ -349,6 +377,7 @@ class SignageAgent:
             if where is not None and float(np.linalg.norm(T.apply(self.venue_xy[lid])[0] - where)) > radius:
                 log.info("t=%.1f landmark %s back on the route: the alignment moved its predicted place", t, lid)
                 del self._passed[lid]
+                self.goals.visited.discard(self.place_viewpoint_id[lid])  # to be looked at where it is now
 
     # ------------------------------------------------------------ stopping and metrics
 

@@ -87,3 +87,29 @@ def sign_viewpoints(
         if pose is not None:
             out.append(Viewpoint(pose, float(score), inst.id))
     return out
+
+
+def predicted_place_viewpoint(
+    grid: OccupancyGrid, place, radius_m: float, distance_m: float, tries: int = 8
+) -> Pose2D | None:
+    """A viewpoint facing the mapped wall nearest to a landmark's predicted ``place`` (a shop's place on the
+    venue map, often inside its block: its sign hangs on the facade); None while no wall within ``radius_m``
+    is mapped, or none of the ``tries`` nearest wall points has a free pose in front of it.
+
+    The wall's normal points away from the place (out of the shop), or is the line fitted there
+    (:func:`facade_normal`) turned to that side.
+    """
+    cells = grid.occupied_within(place, radius_m)
+    if not len(cells):
+        return None
+    xy = np.asarray(place, float)[:2]
+    walls = grid.to_world(cells)
+    order = np.argsort(np.linalg.norm(walls - xy, axis=1))
+    for k in order[:: max(1, len(order) // tries)][:tries]:
+        w = walls[k]
+        outward = w - xy if np.linalg.norm(w - xy) > grid.resolution else None
+        normal = facade_normal(grid, w, outward) if outward is not None else None
+        pose = place_viewpoint(w, normal if normal is not None else outward, grid, distance_m)
+        if pose is not None:
+            return pose
+    return None
