@@ -182,6 +182,13 @@ class ControlSection(BaseModel):
         le=100,
         description="the walls within this of the next landmark's predicted place are where its sign would be",
     )
+    face_tolerance_deg: float = Field(
+        10.0,
+        gt=0,
+        le=180,
+        description="a reached viewpoint is looked at once the robot faces its sign within this; it turns in "
+        "place until then (at most one full turn)",
+    )
     predicted_place_radius_m: float = Field(
         8.0,
         gt=0,

@@ -1051,6 +1051,32 @@ def test_a_corridor_blocked_for_a_while_by_a_pedestrian_does_not_end_the_episode
     assert "stuck" in reasons and reasons.index("stuck") * 2.0 + 10.0 >= 10.0 + 120.0
 
 
+def test_at_a_reached_viewpoint_the_robot_turns_to_face_the_sign_before_it_moves_on():
+    from sigframe.agent.goals import GoalKeeper
+    from sigframe.config import ControlSection, RunSection
+    from sigframe.types import Goal, RobotSpec, VelocityCommand
+
+    grid = room_grid()  # a frontier in the doorway at x = 10 is left to explore
+    keeper = GoalKeeper(
+        REG.build("planner", "signage-aware"),
+        REG.build("frontier_detector", "grid"),
+        REG.build("path_planner", "astar"),
+        RunSection(seed=0, max_sim_time_s=100),
+        ControlSection(),
+        RobotSpec(0.3, 0.8, 1.0, None, np.eye(4), np.eye(4)),
+    )
+    sign = Viewpoint(Pose2D(5.0, 5.0, math.pi / 2), 0.5, 7)  # stand at (5, 5), face the wall at y = 10
+    keeper.goal, keeper.path = Goal((5.0, 5.0), math.pi / 2, "viewpoint", 4.5, 7), [(5.0, 5.0)]
+    arrived = Pose2D(5.2, 5.1, 0.0)  # there, facing east, along the way it came
+    assert keeper.update(grid, arrived, 10.0, False, [sign], None) is None
+    assert keeper.goal.ref == 7 and 7 not in keeper.visited  # not looked at yet: it stays the goal
+    cmd = keeper.command(arrived)
+    assert isinstance(cmd, VelocityCommand) and cmd.v == 0.0 and cmd.omega > 0  # turning left, toward +y
+    facing = Pose2D(5.2, 5.1, math.pi / 2 - 0.1)
+    assert keeper.update(grid, facing, 12.0, False, [sign], None) is None
+    assert 7 in keeper.visited and keeper.goal.kind == "frontier"  # looked at: on to the doorway
+
+
 def test_with_the_viewpoint_hysteresis_beta_decides_between_a_near_sign_and_a_near_frontier():
     frontier = Frontier((5.0, 0.0), 30.0)  # 5 m ahead, straight toward the next landmark
     viewpoint = Viewpoint(Pose2D(0.0, 5.0, 0.0), 0.7, 3)  # 5 m aside, a sign candidate scoring 0.7

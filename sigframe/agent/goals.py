@@ -63,6 +63,7 @@ class GoalKeeper:
     frontiers_detected: int = -1  # at the last replanning, set-aside ones included (-1: none yet)
     replanned: bool = False  # at the last update
     _reached_now: bool = False  # the goal was reached at this step's pose (the command turns to face it)
+    _reached_at: tuple[Goal, float] | None = None  # the viewpoint goal being faced, and since when
 
     @property
     def path_radius(self) -> float:
@@ -86,6 +87,8 @@ class GoalKeeper:
         reached = self._reached_now = self._reached(pose)
         self._count_bumps(bumped, reached, t)
         if reached and self.goal.kind == "viewpoint" and self.goal.ref is not None:
+            if self._turning_to_face(pose, t):
+                return None  # the camera has not looked at the sign yet: keep the goal, turn (see command)
             self.visited.add(self.goal.ref)
         if not (self.goal is None or reached or self.path is None or t - self._last_replan >= self.run.replan_s):
             return None
@@ -129,6 +132,18 @@ class GoalKeeper:
     def _reached(self, pose: Pose2D) -> bool:
         g = self.goal
         return g is not None and math.hypot(g.xy[0] - pose.x, g.xy[1] - pose.y) < self.control.goal_reached_m
+
+    def _turning_to_face(self, pose: Pose2D, t: float) -> bool:
+        """At a reached viewpoint, whether the robot still has to turn to face its sign (this step's frame was
+        taken at this pose, so facing now means looked at); at most one full turn's time."""
+        yaw = self.goal.yaw
+        if yaw is None:
+            return False
+        if self._reached_at is None or self._reached_at[0] != self.goal:
+            self._reached_at = (self.goal, t)
+        err = abs((yaw - pose.yaw + math.pi) % (2 * math.pi) - math.pi)
+        one_turn = 2 * math.pi / self.robot.omega_max + 2 * self.run.step_s
+        return err > math.radians(self.control.face_tolerance_deg) and t - self._reached_at[1] <= one_turn
 
     def _count_bumps(self, bumped: bool, reached: bool, t: float) -> None:
         if not (bumped and self.goal is not None and not reached):

@@ -1,4 +1,4 @@
-description: "Ours for the open world: open-set recognition (calibrated, zoomed second pass; a name outside Eq. 1's h-hop neighbours accepted at 0.7), the Kalman alignment that drops landmarks judged false, viewpoints with the hysteresis gain, Eq. 3 weighed by the alignment's uncertainty, the next landmark retired once its place is seen without it, weak signs looked at again before the search ends, viewpoints head-on to the wall a sign hangs on"
+description: "Ours for the open world: open-set recognition (calibrated, zoomed second pass; a name outside Eq. 1's h-hop neighbours accepted at 0.7), the Kalman alignment that drops landmarks judged false, viewpoints with the hysteresis gain, Eq. 3's direction toward g measured along the map as known and weighed by the alignment's uncertainty, the next landmark retired once its place is seen without it, weak signs looked at again before the search ends, viewpoints head-on to the wall a sign hangs on"
 paper: beyond the paper (Table III's "Ours" with this project's open-world changes)
 set:
   - "spotter.params.zoom_regions=3"
@@ -13,3 +13,4 @@ set:
   - "planner.params.subgoal_uncertainty=true"
   - "run.revisit_min_score=0.0"
   - "run.viewpoint_facing=facade"
+  - "planner.params.direction=geodesic"
