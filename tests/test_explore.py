@@ -852,6 +852,12 @@ def test_the_geodesic_direction_leads_around_a_dead_end_toward_g():
     geodesic.observe_map(room)
     toward = geodesic._geodesic_progress(np.array([5.0, 5.0]), np.array([15.0, 5.0]))
     assert toward(np.array([9.0, 5.0])) > 0.9 and toward(np.array([1.0, 5.0])) < -0.9
+    # a map too large for the cell asked for is measured on coarser cells (bounded work, coarser answer)
+    from sigframe_plugins.planners.geodesic import GeodesicProgress
+
+    coarse = GeodesicProgress(grid, p, g, cell_m=1.0, max_cells=200)
+    assert coarse.shape[0] * coarse.shape[1] <= 400 and coarse.cell_m > 2.0
+    assert -1.0 <= coarse(np.array(north.xy)) <= 1.0
 
 
 def test_a_planner_written_against_select_alone_keeps_working():

@@ -41,11 +41,15 @@ class GeodesicProgress:
         cell_m: float = 1.0,
         wall_m: float = 50.0,
         margin_m: float = 10.0,
+        max_cells: int = 250_000,
     ) -> None:
         self.p, self.g = np.asarray(p, float)[:2], np.asarray(g, float)[:2]
+        box = self._window(grid, margin_m)
+        area = (box[2] - box[0]) * (box[3] - box[1])
+        cell_m = max(cell_m, math.sqrt(area / max_cells))  # a venue of kilometres: coarser, not slower
         k = max(1, int(round(cell_m / grid.resolution)))
         self.cell_m = k * grid.resolution
-        blocked, self.origin = _coarse_walls(grid, k, self._window(grid, margin_m))
+        blocked, self.origin = _coarse_walls(grid, k, box)
         # MCP charges a step the mean of its two cells' costs: crossing a one-cell wall costs about wall_m
         costs = np.where(blocked, max(1.0, wall_m / self.cell_m), 1.0)
         self.shape, self._blocked = blocked.shape, blocked
