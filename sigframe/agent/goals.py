@@ -4,9 +4,10 @@ The planner scores candidates (Eqs. 3-5); this module turns its choices into
 a steady course: it commits to a goal unless a new one is better by
 ``run.switch_margin`` plus the progress made (no dithering), sets goals aside
 for a while when they are blocked, unreachable or take too long, retires
-viewpoints once looked at (reached, then turned to face the sign) or given up, and reports ``explored`` (no frontier and
-no viewpoint left at all) and ``stuck`` (``run.stuck_limit`` planning failures
-in a row, over at least ``control.stuck_min_s``). Every threshold is a field of the config's ``control`` section.
+viewpoints once looked at (reached, then turned to face the sign) or given
+up, and reports ``explored`` (no frontier and no viewpoint left at all) and
+``stuck`` (``run.stuck_limit`` planning failures in a row, over at least
+``control.stuck_min_s``). Every threshold is a field of the config's ``control`` section.
 """
 
 from __future__ import annotations
