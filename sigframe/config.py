@@ -107,6 +107,23 @@ class RunSection(BaseModel):
         "the venue map exploited like a sign candidate; g is retired once it was looked at from there and "
         "not read (beyond the paper; null: no such viewpoints)",
     )
+    facade_viewpoint_score: float | None = Field(
+        None,
+        ge=0,
+        le=1,
+        description="once no frontier is left, s_v of viewpoints head-on to every stretch of wall beside free space "
+        "the camera has not seen (within control.read_range_m and control.read_max_incidence_deg): the map is "
+        "explored, its signs may not be, so the search ends explored only once they are looked at (beyond the "
+        "paper; null: it ends when the frontiers do)",
+    )
+    subgoal_facade_score: float | None = Field(
+        None,
+        ge=0,
+        le=1,
+        description="s_v of viewpoints head-on to the walls the camera has not seen within "
+        "control.subgoal_seen_radius_m of the next landmark's predicted place g: where its sign would hang "
+        "(beyond the paper; null: none)",
+    )
     subgoal_max_std_m: float | None = Field(
         None,
         gt=0,
@@ -114,6 +131,12 @@ class RunSection(BaseModel):
         description="steer toward the next landmark (Eq. 3) only when the aligned map puts it within "
         "this standard deviation (alignment.prediction_std), else explore by information gain; null, the "
         "default: always (10 m cost scene2 signs in the README's sweep)",
+    )
+    restore_dropped: bool = Field(
+        False,
+        description="keep fitting the landmarks the alignment dropped as false recognitions; one comes back when "
+        "a fit that judges it (enough landmarks agree) has it agree with three or more found ones (beyond the "
+        "paper; false: a dropped landmark stays dropped)",
     )
     landmark_sigma_m: float = Field(
         3.0,
@@ -175,6 +198,20 @@ class ControlSection(BaseModel):
         gt=0,
         le=100,
         description="walls the camera saw from within this range count as looked at (run.subgoal_retire_seen)",
+    )
+    read_max_incidence_deg: float | None = Field(
+        None,
+        gt=0,
+        le=90,
+        description="walls count as looked at only when the camera's ray met them within this angle of their "
+        "normal: a sign passed edge-on along a corridor was not read (null: at any angle)",
+    )
+    facade_spacing_m: float = Field(
+        4.0,
+        gt=0.5,
+        le=50,
+        description="one facade viewpoint (run.facade_viewpoint_score, run.subgoal_facade_score) per square of "
+        "this side holding unseen wall: the camera's 70 deg from 3 m in front covers about 4 m of it head-on",
     )
     subgoal_seen_radius_m: float = Field(
         5.0,

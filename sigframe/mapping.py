@@ -85,6 +85,19 @@ class OccupancyGrid:
         cells = np.stack([rows + r0, cols + c0], axis=1)
         return cells[np.sum((cells - c) ** 2, axis=1) <= k * k]
 
+    def toward_free(self, cell, radius_m: float = 0.5) -> np.ndarray | None:
+        """World (x, y) direction from ``cell`` (row, col) to the mean of the free cells within ``radius_m``
+        (a wall's outward normal, roughly); None when none is free or they balance out."""
+        k = max(1, int(round(radius_m / self.resolution)))
+        r, c = int(cell[0]), int(cell[1])
+        r0, c0 = max(0, r - k), max(0, c - k)
+        rows, cols = np.nonzero(self.log_odds[r0 : r + k + 1, c0 : c + k + 1] <= self.free_below)
+        if not len(rows):
+            return None
+        v = np.array([np.mean(cols + c0) - c, np.mean(rows + r0) - r], float)
+        n = float(np.linalg.norm(v))
+        return v / n if n > 1e-9 else None
+
     def note_written(self, cells: np.ndarray) -> None:
         """Grow ``known_box`` over (N, 2) cells just written, so known_window need not scan the grid."""
         if not len(cells):

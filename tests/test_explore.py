@@ -193,6 +193,39 @@ def test_the_agent_forgets_a_landmark_the_alignment_judges_false():
     assert set(agent.found) == {"L0", "L1", "L2", "L4"} and "shop3" not in agent.signage.entries
     assert agent.dropped == [(50.0, "shop3")] and ("shop3", 4) in agent._rejected and agent.last_id == "L4"
     assert agent.alignment.apply(venue_xy["L3"])[0] == pytest.approx([30.0, 0.0], abs=0.5)  # where to look again
+    assert agent._suspects == {}  # dropped for good (run.restore_dropped is off)
+
+
+def test_a_dropped_landmark_comes_back_once_more_landmarks_agree_with_its_sign():
+    from types import SimpleNamespace
+
+    from sigframe.signage import SignageMap, TextInstance
+
+    venue, route, venue_xy = _line_venue()
+    agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_max_std_m=None, restore_dropped=True)
+    agent.parts = SimpleNamespace(
+        aligner=REG.build("aligner", "kalman", landmark_sigma_m=1.0), fusion=SimpleNamespace(instances=[])
+    )
+    agent.signage, agent._rejected, agent.dropped = SignageMap(), set(), []
+    where = {"L0": (0.0, 0.0), "L1": (10.0, 0.0), "L3": (30.0, 0.0)}
+    for k, (lid, xy) in enumerate(where.items()):
+        agent.signage.update(f"shop{lid[1]}", TextInstance(k, np.array([*xy, 2.5]), np.ones(2), None), 0.9, 1.0)
+        agent.found[lid] = np.array(xy)
+    agent.last_id = "L3"
+    agent._drop_landmark("L3", 20.0)  # judged false on too little (say, a more distorted early fit)
+    agent._align(Pose2D(0.0, 0.0, 0.0), 21.0)  # two found and one dropped: too few agree to judge it again
+    assert "L3" in agent._suspects and set(agent.found) == {"L0", "L1"}
+    agent.signage.update("shop4", TextInstance(9, np.array([40.0, 0.0, 2.5]), np.ones(2), None), 0.9, 30.0)
+    agent.found["L4"] = np.array([40.0, 0.0])
+    agent._align(Pose2D(0.0, 0.0, 0.0), 30.0)  # four agree, L3's sign among them: it was right after all
+    assert set(agent.found) == {"L0", "L1", "L3", "L4"} and agent._suspects == {}
+    assert agent.restored == [(30.0, "shop3")] and "shop3" in agent.signage.entries and agent._rejected == set()
+    # a false one stays out: fitted, refused again
+    agent.signage.update("shop2", TextInstance(12, np.array([8.0, 25.0, 2.5]), np.ones(2), None), 0.9, 40.0)
+    agent.found["L2"] = np.array([8.0, 25.0])
+    for t in (41.0, 42.0):
+        agent._align(Pose2D(0.0, 0.0, 0.0), t)
+    assert "L2" in agent._suspects and "L2" not in agent.found and agent.restored == [(30.0, "shop3")]
 
 
 def test_alignment_refuses_duplicate_landmarks_and_handles_collinear_ones():
@@ -646,6 +679,7 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent.venue, agent.route, agent.venue_xy = venue, route, venue_xy
     agent.alignment, agent.last_id, agent.found, agent.subgoals = None, None, {}, []
     agent._passed, agent._near_since, agent.retired = {}, {}, []
+    agent._suspects, agent.restored, agent._facades = {}, [], (-math.inf, [])
     agent.coverage = CameraCoverage(agent.control.read_range_m)
     agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1)
     agent.place_viewpoint_id = {lm.id: -1 - k for k, lm in enumerate(venue.landmarks)}
@@ -731,6 +765,63 @@ def test_the_camera_coverage_counts_walls_in_view_within_reading_range():
     far.observe(grid, _camera_at(20.0, 0.0, math.pi / 2), K)
     assert len(far) == 0 and far.seen_share(grid, (20.0, 3.0), 2.0) == (walls, 0.0)  # out of reading range
     assert cov.seen_share(grid, (20.0, 8.0), 1.0) == (0, 0.0)  # no wall mapped there
+
+
+def test_with_an_incidence_limit_walls_passed_edge_on_are_not_seen_and_get_facade_viewpoints():
+    from sigframe.agent.viewpoints import facade_viewpoint_id, facade_viewpoints
+    from sigframe.types import CameraIntrinsics
+
+    grid, K = _corridor_grid(), CameraIntrinsics.from_hfov(640, 480, 70)
+    any_angle, head_on = CameraCoverage(8.0), CameraCoverage(8.0, max_incidence_deg=50.0)
+    for x in np.arange(2.0, 30.0, 1.0):  # driving down the corridor, camera ahead: side walls 55 deg off or more
+        for cov in (any_angle, head_on):
+            cov.observe(grid, _camera_at(x, 0.0, 0.0), K)
+    assert any_angle.seen_share(grid, (20.0, 3.0), 2.0)[1] > 0.9
+    assert head_on.seen_share(grid, (20.0, 3.0), 2.0)[1] == 0.0
+    head_on.observe(grid, _camera_at(20.0, 0.0, math.pi / 2), K)  # turned to face the wall at y = 3
+    assert head_on.seen_share(grid, (20.0, 3.0), 1.5)[1] > 0.9
+    assert head_on.seen_share(grid, (20.0, -3.0), 1.5)[1] == 0.0
+
+    unseen = head_on.unseen_frontage(grid)
+    ys = grid.to_world(unseen)[:, 1]
+    assert len(unseen) and set(np.round(np.abs(ys))) == {3.0}  # the corridor's two walls, not the far side of them
+    at_20 = np.abs(grid.to_world(unseen)[:, 0] - 20.0) < 1.0
+    assert not np.any(at_20 & (ys > 0))  # looked at head-on
+    poses = facade_viewpoints(grid, unseen, distance_m=3.0)
+    assert len({vid for vid, _ in poses}) == len(poses) > 20 and all(vid < 0 for vid, _ in poses)
+    for _, pose in poses:  # in the corridor's middle, facing one wall or the other
+        assert abs(pose.y) < 0.5 and abs(math.cos(pose.yaw)) < 0.1
+    again = dict(facade_viewpoints(grid, head_on.unseen_frontage(grid), distance_m=3.0))
+    assert again.keys() == dict(poses).keys() and facade_viewpoint_id((3, -2)) != facade_viewpoint_id((-2, 3))
+
+
+def test_facade_viewpoints_are_offered_near_g_and_once_no_frontier_is_left():
+    from types import SimpleNamespace
+
+    from sigframe.types import CameraIntrinsics
+
+    venue, route, venue_xy = _line_venue()
+    grid, K = _corridor_grid(), CameraIntrinsics.from_hfov(640, 480, 70)
+    agent = _bare_agent(venue, route, venue_xy, subgoal_facade_score=0.4, facade_viewpoint_score=0.2)
+    agent.control = agent.control.model_copy(update={"read_max_incidence_deg": 50.0})
+    agent.coverage = CameraCoverage(8.0, max_incidence_deg=50.0)
+    agent.parts.mapper = SimpleNamespace(grid=grid)
+    agent.coverage.observe(grid, _camera_at(2.0, 0.0, 0.0), K)
+    assert agent._facade_viewpoints(0.0) == []  # frontiers left and no g
+    agent.subgoal = np.array([20.0, 6.0])  # behind the wall at y = 3
+    near = agent._facade_viewpoints(10.0)
+    assert near and all(v.score == 0.4 and abs(v.pose.x - 20.0) < 5.0 and math.sin(v.pose.yaw) > 0.9 for v in near)
+    assert agent._facade_viewpoints(11.0) == near  # made again only each replanning period
+    agent.goals.visited.add(near[0].instance_id)
+    assert near[0] not in agent._facade_viewpoints(11.5)
+    agent.goals.frontiers_detected = 0  # explored: the whole corridor's walls, both sides
+    everywhere = agent._facade_viewpoints(20.0)
+    assert len(everywhere) > 20 and {v.score for v in everywhere} == {0.2, 0.4}
+    assert {math.copysign(1, math.sin(v.pose.yaw)) for v in everywhere} == {-1.0, 1.0}
+    off = _bare_agent(venue, route, venue_xy)
+    off.parts.mapper, off.subgoal = agent.parts.mapper, agent.subgoal
+    off.goals.frontiers_detected = 0
+    assert off._facade_viewpoints(0.0) == [] and not off._reads_coverage
 
 
 def test_the_next_landmark_is_retired_once_its_place_is_seen_without_it_and_comes_back_when_mispredicted():
@@ -990,14 +1081,14 @@ def test_weak_signs_are_looked_at_again_once_nothing_is_left_to_explore():
     agent.parts.recognizer.params.gamma_recall = 0.65
     agent.parts.mapper = SimpleNamespace(grid=room_grid())
     agent.goals = SimpleNamespace(visited=set(), frontiers_detected=3)
-    assert agent._viewpoints() == []
+    assert agent._viewpoints(0.0) == []
     agent.goals.frontiers_detected = 0  # explored, but for the sign it could not read
-    assert [v.instance_id for v in agent._viewpoints()] == [4]
+    assert [v.instance_id for v in agent._viewpoints(0.0)] == [4]
     agent.goals.visited.add(4)  # looked at again: the search may end
-    assert agent._viewpoints() == []
+    assert agent._viewpoints(0.0) == []
     agent.run = agent.run.model_copy(update={"revisit_min_score": None})
     agent.goals.visited.clear()
-    assert agent._viewpoints() == []  # the paper: no second look
+    assert agent._viewpoints(0.0) == []  # the paper: no second look
 
 
 def _passage_grid(width_m: float) -> OccupancyGrid:
@@ -1012,14 +1103,14 @@ def _passage_grid(width_m: float) -> OccupancyGrid:
     return g
 
 
-def _keeper(**control):
+def _keeper(planner="nearest-frontier", **control):
     from sigframe.agent.goals import GoalKeeper
     from sigframe.config import ControlSection, RunSection
     from sigframe.types import RobotSpec
 
     robot = RobotSpec(0.3, 0.8, 1.0, None, np.eye(4), np.eye(4))
     return GoalKeeper(
-        REG.build("planner", "nearest-frontier"),
+        REG.build("planner", planner),
         REG.build("frontier_detector", "grid"),
         REG.build("path_planner", "astar"),
         RunSection(seed=0, max_sim_time_s=100, stuck_limit=3),
@@ -1055,6 +1146,19 @@ def test_a_corridor_blocked_for_a_while_by_a_pedestrian_does_not_end_the_episode
     forever = _keeper()
     reasons = [forever.update(shut, pose, t, False, [], None) for t in np.arange(10.0, 400.0, 2.0)]
     assert "stuck" in reasons and reasons.index("stuck") * 2.0 + 10.0 >= 10.0 + 120.0
+
+
+def test_explored_waits_one_replanning_for_the_viewpoints_offered_once_no_frontier_is_left():
+    grid = OccupancyGrid.empty((0, 0, 10, 10), 0.1)  # a closed room: nothing left to explore
+    grid.log_odds[:] = -2.0
+    grid.log_odds[:3, :] = grid.log_odds[-3:, :] = grid.log_odds[:, :3] = grid.log_odds[:, -3:] = 3.0
+    pose, keeper = Pose2D(5.0, 5.0, 0.0), _keeper("signage-aware")
+    assert keeper.update(grid, pose, 10.0, False, [], None) is None and keeper.frontiers_detected == 0
+    look = Viewpoint(Pose2D(5.0, 7.0, math.pi / 2), 0.2, -1_000_001)  # made from that: a wall not seen head-on
+    assert keeper.update(grid, pose, 12.0, False, [look], None) is None and keeper.goal.kind == "viewpoint"
+    again = _keeper()
+    assert again.update(grid, pose, 10.0, False, [], None) is None
+    assert again.update(grid, pose, 12.0, False, [], None) == "explored"
 
 
 def test_at_a_reached_viewpoint_the_robot_turns_to_face_the_sign_before_it_moves_on():

@@ -39,7 +39,8 @@ class KalmanAligner(Aligner):
     a map distorted by 10 m does not make its true landmarks outliers. A false landmark among the
     first two would reject the true ones after it, so the filter starts from every pair (up to
     ``max_starts``) and keeps the run that accepts most landmarks (then the lowest summed NIS). The result
-    carries the posterior covariance: :meth:`Similarity2D.position_std` gives how well it places any venue
+    carries the posterior covariance and, as ``inliers``, how many landmarks agree (fewer than were fitted
+    when too few agree to refuse any): :meth:`Similarity2D.position_std` gives how well it places any venue
     point, e.g. the next landmark g of Eq. 3.
     """
 
@@ -81,15 +82,15 @@ class KalmanAligner(Aligner):
                 break
             sigma = new_sigma
         x, P, kept = run
-        n = len(map_xy)
-        if len(kept) < min(p.min_agreeing, n):  # too few agree to judge any of them: keep them all
+        n, agreeing = len(map_xy), len(kept)
+        if agreeing < min(p.min_agreeing, n):  # too few agree to judge any of them: fit them all, refuse none
             x, P, kept = self._filter(map_xy, world_xy, sigma, s0, range(n), gate=np.inf)
         err = np.linalg.norm(Similarity2D.from_linear(x).apply(map_xy[kept]) - world_xy[kept], axis=1)
         outliers = tuple(k for k in range(n) if k not in kept)
         if outliers:
             log.info("alignment: landmarks %s do not fit the others (false recognitions?)", list(outliers))
         return Similarity2D.from_linear(
-            x, inliers=len(kept), rms=float(np.sqrt(np.mean(err**2))), covariance=P, outliers=outliers
+            x, inliers=agreeing, rms=float(np.sqrt(np.mean(err**2))), covariance=P, outliers=outliers
         )
 
     def _best_run(self, map_xy, world_xy, sigma: float, s0: float):

@@ -11,11 +11,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..alignment import Similarity2D, prediction_std, venue_to_right_handed
-from ..signage import SignageMap, TextInstance, candidate_names
+from ..signage import SignageEntry, SignageMap, TextInstance, candidate_names
 from ..types import Frontier, Goal, Observation, PathCommand, Pose2D, RobotSpec, TextRegion, VelocityCommand, Viewpoint
 from .coverage import CameraCoverage
 from .goals import GoalKeeper
-from .viewpoints import predicted_place_viewpoint, sign_viewpoints
+from .viewpoints import facade_viewpoints, predicted_place_viewpoint, sign_viewpoints
 
 if TYPE_CHECKING:
     from ..components import (
@@ -101,6 +101,8 @@ class SignageAgent:
     left to explore, when stuck, or at ``run.max_sim_time_s``.
     """
 
+    RESTORE_MIN_FOUND = 3  # a dropped landmark comes back when this many found ones agree with it (two always fit)
+
     def __init__(self, parts: AgentParts, run: RunSection, control: ControlSection, robot: RobotSpec) -> None:
         self.parts, self.run, self.control, self.robot = parts, run, control, robot
         self.goals = GoalKeeper(parts.planner, parts.frontier_detector, parts.path_planner, run, control, robot)
@@ -119,9 +121,13 @@ class SignageAgent:
         # place that was seen without its sign
         self._passed: dict[str, np.ndarray | None] = {}
         self.retired: list[tuple[float, str]] = []  # t, name of each landmark retired by a seen place
-        self.coverage = CameraCoverage(control.read_range_m)
+        self.coverage = CameraCoverage(control.read_range_m, max_incidence_deg=control.read_max_incidence_deg)
+        self._facades: tuple[float, list[Viewpoint]] = (-math.inf, [])  # when made, and the facade viewpoints
         self._rejected: set[tuple[str, int]] = set()  # (name, text instance) the alignment judged false
         self.dropped: list[tuple[float, str]] = []  # t, name of each landmark dropped that way
+        self.restored: list[tuple[float, str]] = []  # t, name of each dropped landmark a later fit took back
+        # dropped landmarks, still fitted each time: one a later alignment agrees with comes back (lid -> entry)
+        self._suspects: dict[str, SignageEntry] = {}
         self._near_since: dict[str, float] = {}
         self._last_perception = -1e9
 
@@ -170,7 +176,7 @@ class SignageAgent:
         self.trajectory.append((obs.t, obs.pose.x, obs.pose.y, obs.pose.yaw))
         self.parts.mapper.integrate(obs)
         self._understand_signage(obs, step)
-        step.viewpoints = self._viewpoints()
+        step.viewpoints = self._viewpoints(obs.t)
         if len(self.found) >= 2:
             self._align(obs.pose, obs.t)
         step.subgoal = self.subgoal
@@ -186,7 +192,7 @@ class SignageAgent:
         due = obs.t - self._last_perception >= self.run.perception_period_s - 1e-9
         if due and obs.rgb is not None and obs.depth is not None:
             self._last_perception = obs.t
-            if self.run.subgoal_retire_seen is not None:  # only that rule reads what the camera has seen
+            if self._reads_coverage:
                 self.coverage.observe(self.grid, obs.world_T_camera, obs.intrinsics)
             step.regions = self.parts.spotter.spot(obs.rgb)
             for inst in self.parts.fusion.integrate(step.regions, obs):
@@ -234,7 +240,12 @@ class SignageAgent:
         near = np.linalg.norm(predicted - np.asarray(centroid[:2]), axis=1) <= radius
         return cands | {self.venue.landmark(i).name for i, close in zip(ids, near) if close}
 
-    def _viewpoints(self) -> list[Viewpoint]:
+    @property
+    def _reads_coverage(self) -> bool:
+        run = self.run
+        return (run.subgoal_retire_seen, run.facade_viewpoint_score, run.subgoal_facade_score) != (None, None, None)
+
+    def _viewpoints(self, t: float) -> list[Viewpoint]:
         run, recognizer = self.run, self.parts.recognizer
         confirm = run.confirm_score if run.confirm_score is not None else recognizer.params.gamma_recall
         confirmed = {name: e for name, e in self.signage.entries.items() if e.score >= confirm}
@@ -252,7 +263,7 @@ class SignageAgent:
             run.viewpoint_distance_m,
             run.viewpoint_facing,
         )
-        return viewpoints + self._predicted_place_viewpoints()
+        return viewpoints + self._predicted_place_viewpoints() + self._facade_viewpoints(t)
 
     def _predicted_place_viewpoints(self) -> list[Viewpoint]:
         """Viewpoints facing the walls at the predicted places of g and, once nothing is left to explore, of
@@ -276,35 +287,90 @@ class SignageAgent:
                 out.append(Viewpoint(pose, score, vid))
         return out
 
+    def _facade_viewpoints(self, t: float) -> list[Viewpoint]:
+        """Viewpoints head-on to walls the camera has not seen: near g (run.subgoal_facade_score) and, once no
+        frontier is left, everywhere (run.facade_viewpoint_score); made again each replanning period."""
+        run, grid = self.run, self.grid
+        if run.facade_viewpoint_score is None and run.subgoal_facade_score is None:
+            return []
+        made, cached = self._facades
+        if t - made < run.replan_s:
+            return [v for v in cached if v.instance_id not in self.goals.visited]
+        out: dict[int, Viewpoint] = {}
+        spacing = self.control.facade_spacing_m
+        if run.facade_viewpoint_score is not None and self.goals.frontiers_detected == 0:
+            cells = self.coverage.unseen_frontage(grid)
+            for vid, pose in facade_viewpoints(grid, cells, run.viewpoint_distance_m, spacing):
+                out[vid] = Viewpoint(pose, run.facade_viewpoint_score, vid)
+        if run.subgoal_facade_score is not None and self.subgoal is not None:
+            radius = self.control.subgoal_seen_radius_m
+            (r, c), k = grid.to_cell(self.subgoal)[0], int(math.ceil(radius / grid.resolution))
+            window = (slice(max(0, r - k), max(0, r + k + 1)), slice(max(0, c - k), max(0, c + k + 1)))
+            cells = self.coverage.unseen_frontage(grid, window)
+            cells = cells[np.linalg.norm(grid.to_world(cells) - self.subgoal, axis=1) <= radius]
+            for vid, pose in facade_viewpoints(grid, cells, run.viewpoint_distance_m, spacing):
+                out[vid] = Viewpoint(pose, max(run.subgoal_facade_score, out[vid].score if vid in out else 0.0), vid)
+        self._facades = (t, list(out.values()))
+        return [v for v in out.values() if v.instance_id not in self.goals.visited]
+
     # ------------------------------------------------------------ the venue map in the world (IV-C)
 
     def _align(self, pose: Pose2D, t: float) -> None:
-        ids = list(self.found)
-        observed = np.array([inst.centroid[:2] for inst in self.parts.fusion.instances]).reshape(-1, 2)
-        T = self.parts.aligner.fit(
-            np.array([self.venue_xy[i] for i in ids]),
-            np.array([self.found[i] for i in ids]),
-            np.array(list(self.venue_xy.values())),
-            observed,
-        )
+        for lid in set(self._suspects) & set(self.found):  # found again at another sign: that one it is
+            del self._suspects[lid]
+        ids = list(self.found) + list(self._suspects)
+        T = self._fit(ids)
+        judged = T is not None and T.inliers + len(T.outliers) >= len(ids)  # each agreed with the fit or was refused
+        if T is not None and self._suspects and not judged:  # too few agree to judge the dropped ones again
+            ids = list(self.found)
+            T = self._fit(ids)
         if T is not None:
-            for k in T.outliers:
-                self._drop_landmark(ids[k], t)
+            outliers = {ids[k] for k in T.outliers}
+            for lid in ids:
+                if lid in self.found and lid in outliers:
+                    self._drop_landmark(lid, t)
+                elif lid in self._suspects and lid not in outliers and len(self.found) >= self.RESTORE_MIN_FOUND:
+                    self._restore_landmark(lid, t)
             self.alignment = T
             self.subgoal = self._subgoal(T, pose, t)
 
+    def _fit(self, ids: list[str]) -> Similarity2D | None:
+        """The aligner's venue-map-to-world fit of the landmarks ``ids`` (found ones, then dropped ones)."""
+        world = [self.found[i] if i in self.found else self._suspects[i].centroid[:2] for i in ids]
+        observed = np.array([inst.centroid[:2] for inst in self.parts.fusion.instances]).reshape(-1, 2)
+        return self.parts.aligner.fit(
+            np.array([self.venue_xy[i] for i in ids]),
+            np.array(world, float).reshape(-1, 2),
+            np.array(list(self.venue_xy.values())),
+            observed,
+        )
+
     def _drop_landmark(self, lid: str, t: float) -> None:
         """A recognised landmark whose sign does not fit the alignment of the others: a false recognition,
-        forgotten (its sign is not taken for it again) so that the true sign can still be found."""
+        set aside (its sign is not taken for it again) so that the true sign can still be found. With
+        run.restore_dropped it is still fitted: should more landmarks show that the map, not the sign, was off,
+        it comes back."""
         name = self.venue.landmark(lid).name
         entry = self.signage.entries.pop(name, None)
         self.found.pop(lid, None)
         if entry is not None:
             self._rejected.add((name, entry.instance_id))
+            if self.run.restore_dropped:
+                self._suspects[lid] = entry
         if self.last_id == lid:
             self.last_id = next(reversed(self.found), None)
         self.dropped.append((t, name))
         log.info("t=%.1f dropping landmark %s: its sign does not fit the venue map's alignment", t, name)
+
+    def _restore_landmark(self, lid: str, t: float) -> None:
+        """A dropped landmark that a fit of more landmarks agrees with: found after all."""
+        entry = self._suspects.pop(lid)
+        name = self.venue.landmark(lid).name
+        self.signage.entries[name] = entry
+        self._rejected.discard((name, entry.instance_id))
+        self.found[lid] = np.asarray(entry.centroid[:2])
+        self.restored.append((t, name))
+        log.info("t=%.1f landmark %s back: the alignment of more landmarks agrees with its sign", t, name)
 
     def _subgoal(self, T: Similarity2D, pose: Pose2D, t: float) -> np.ndarray | None:
         """Where the aligned venue map puts the next route landmark (the g of Eq. 3), or None.
@@ -403,6 +469,7 @@ class SignageAgent:
             "path_length_m": round(odometry_m, 2),
             "stop_reason": stop_reason,
             "landmarks_dropped": [{"t": t, "name": name} for t, name in self.dropped],
+            "landmarks_restored": [{"t": t, "name": name} for t, name in self.restored],
             "landmarks_retired": [{"t": t, "name": name} for t, name in self.retired],
             "replan_ms_median": _median(self.goals.replan_ms),
             "tight_path_attempts": self.goals.tight_paths,

@@ -5,7 +5,8 @@ a steady course: it commits to a goal unless a new one is better by
 ``run.switch_margin`` plus the progress made (no dithering), sets goals aside
 for a while when they are blocked, unreachable or take too long, retires
 viewpoints once looked at (reached, then turned to face the sign) or given
-up, and reports ``explored`` (no frontier and no viewpoint left at all) and
+up, and reports ``explored`` (no frontier and no viewpoint left at all, two
+replannings in a row) and
 ``stuck`` (``run.stuck_limit`` planning failures in a row, over at least
 ``control.stuck_min_s``). Every threshold is a field of the config's ``control`` section.
 """
@@ -98,6 +99,7 @@ class GoalKeeper:
         detected = self.frontier_detector.detect(grid, pose)
         frontiers = [f for f in detected if not self._is_set_aside(f.xy, t)]
         candidates = [v for v in viewpoints if v.instance_id not in self.visited]
+        none_before = self.frontiers_detected == 0
         self.frontiers_detected = len(detected)
         self.planner.observe_map(grid)
         best = self.planner.select_under_uncertainty(pose, frontiers, candidates, subgoal, subgoal_std)
@@ -106,9 +108,11 @@ class GoalKeeper:
         self.frontiers, self.viewpoints = frontiers, candidates
         self._last_replan = t
         if self.goal is None:
-            # explored only when no frontier is left at all: ones set aside for a while
-            # (unreachable or slow just now) come back when their time is up
-            if not detected and not candidates and t > 2 * self.run.step_s:
+            # explored only when no frontier is left at all (ones set aside for a while, unreachable or slow
+            # just now, come back when their time is up), and was not at the replanning before either: the
+            # viewpoints offered once no frontier is left (run.revisit_min_score, run.facade_viewpoint_score)
+            # are made from what this one found
+            if not detected and none_before and not candidates and t > 2 * self.run.step_s:
                 return "explored"
             self.path = None
         else:

@@ -113,3 +113,42 @@ def predicted_place_viewpoint(
         if pose is not None:
             return pose
     return None
+
+
+FACADE_ID_BASE = 1_000_000  # facade viewpoints get ids <= -FACADE_ID_BASE (text instances >= 0, places -1, -2, ...)
+
+
+def facade_viewpoint_id(bin_key: tuple[int, int]) -> int:
+    """A stable id for the facade viewpoint of a world-anchored wall bin (so a goal keeps its id between
+    replannings and stays retired once visited)."""
+    return -(FACADE_ID_BASE + ((bin_key[0] & 0x7FFF) << 16 | (bin_key[1] & 0xFFFF)))
+
+
+def facade_viewpoints(
+    grid: OccupancyGrid, wall_cells: np.ndarray, distance_m: float, bin_m: float = 4.0, min_wall_m: float = 1.0
+) -> list[tuple[int, Pose2D]]:
+    """Viewpoints head-on to stretches of wall: one per ``bin_m`` square of the world holding at least
+    ``min_wall_m`` of ``wall_cells`` (e.g. the frontage the camera has not seen), ``distance_m`` in front of
+    the wall cell nearest the stretch's middle, facing it; (id, pose) pairs, ids from :func:`facade_viewpoint_id`.
+
+    The wall's normal is the line fitted there (:func:`facade_normal`), turned toward the free cells beside
+    it, or that direction alone at a corner.
+    """
+    if not len(wall_cells):
+        return []
+    world = grid.to_world(wall_cells)
+    keys = np.floor(world / bin_m).astype(np.int64)
+    uniq, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.reshape(-1)
+    out = []
+    for b in np.flatnonzero(counts * grid.resolution >= min_wall_m):
+        pts, cells = world[inverse == b], wall_cells[inverse == b]
+        j = int(np.argmin(np.linalg.norm(pts - pts.mean(axis=0), axis=1)))
+        w, outward = pts[j], grid.toward_free(cells[j])
+        if outward is None:
+            continue
+        normal = facade_normal(grid, w, outward)
+        pose = place_viewpoint(w, normal if normal is not None else outward, grid, distance_m)
+        if pose is not None:
+            out.append((facade_viewpoint_id((int(uniq[b][0]), int(uniq[b][1]))), pose))
+    return out
