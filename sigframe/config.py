@@ -213,6 +213,15 @@ class ControlSection(BaseModel):
         description="one facade viewpoint (run.facade_viewpoint_score, run.subgoal_facade_score) per square of "
         "this side holding unseen wall: the camera's 70 deg from 3 m in front covers about 4 m of it head-on",
     )
+    facade_place_gain: float = Field(
+        2.0,
+        ge=0,
+        le=100,
+        description="a facade viewpoint made once no frontier is left scores run.facade_viewpoint_score times "
+        "1 + this x exp(-d^2 / 2 sigma^2), d: its distance to where the aligned venue map puts a landmark not "
+        "found yet, sigma: that place's standard deviation (at least subgoal_seen_radius_m): the venue map "
+        "says which walls to look at first",
+    )
     subgoal_seen_radius_m: float = Field(
         5.0,
         gt=0,

@@ -818,6 +818,14 @@ def test_facade_viewpoints_are_offered_near_g_and_once_no_frontier_is_left():
     everywhere = agent._facade_viewpoints(20.0)
     assert len(everywhere) > 20 and {v.score for v in everywhere} == {0.2, 0.4}
     assert {math.copysign(1, math.sin(v.pose.yaw)) for v in everywhere} == {-1.0, 1.0}
+    # aligned, one landmark left to find: the walls near its predicted place come first
+    aligned = _bare_agent(venue, route, venue_xy, facade_viewpoint_score=0.2)
+    aligned.coverage, aligned.parts.mapper = agent.coverage, agent.parts.mapper
+    aligned.alignment = Similarity2D(0.1, 0.0, (0.0, 6.0))  # L2 at (20, 6), behind the wall at y = 3
+    aligned.found = {lid: np.array([10.0 * k, 3.0]) for k, lid in enumerate(venue_xy) if lid != "L2"}
+    aligned.goals.frontiers_detected = 0
+    ranked = sorted(aligned._facade_viewpoints(0.0), key=lambda v: -v.score)
+    assert abs(ranked[0].pose.x - 20.0) < 3.0 and ranked[0].score > 0.35 and ranked[-1].score == pytest.approx(0.2)
     off = _bare_agent(venue, route, venue_xy)
     off.parts.mapper, off.subgoal = agent.parts.mapper, agent.subgoal
     off.goals.frontiers_detected = 0

@@ -289,7 +289,8 @@ class SignageAgent:
 
     def _facade_viewpoints(self, t: float) -> list[Viewpoint]:
         """Viewpoints head-on to walls the camera has not seen: near g (run.subgoal_facade_score) and, once no
-        frontier is left, everywhere (run.facade_viewpoint_score); made again each replanning period."""
+        frontier is left, everywhere (run.facade_viewpoint_score, raised near the predicted places of the
+        landmarks not found: control.facade_place_gain); made again each replanning period."""
         run, grid = self.run, self.grid
         if run.facade_viewpoint_score is None and run.subgoal_facade_score is None:
             return []
@@ -300,8 +301,12 @@ class SignageAgent:
         spacing = self.control.facade_spacing_m
         if run.facade_viewpoint_score is not None and self.goals.frontiers_detected == 0:
             cells = self.coverage.unseen_frontage(grid)
+            places = self._unfound_places()
+            gain = self.control.facade_place_gain
             for vid, pose in facade_viewpoints(grid, cells, run.viewpoint_distance_m, spacing):
-                out[vid] = Viewpoint(pose, run.facade_viewpoint_score, vid)
+                xy = np.array([pose.x, pose.y])
+                near = max((math.exp(-0.5 * (np.linalg.norm(xy - p) / s) ** 2) for p, s in places), default=0.0)
+                out[vid] = Viewpoint(pose, run.facade_viewpoint_score * (1.0 + gain * near), vid)
         if run.subgoal_facade_score is not None and self.subgoal is not None:
             radius = self.control.subgoal_seen_radius_m
             (r, c), k = grid.to_cell(self.subgoal)[0], int(math.ceil(radius / grid.resolution))
@@ -312,6 +317,19 @@ class SignageAgent:
                 out[vid] = Viewpoint(pose, max(run.subgoal_facade_score, out[vid].score if vid in out else 0.0), vid)
         self._facades = (t, list(out.values()))
         return [v for v in out.values() if v.instance_id not in self.goals.visited]
+
+    def _unfound_places(self) -> list[tuple[np.ndarray, float]]:
+        """Where the aligned venue map puts each landmark not found yet, and how uncertainly (m; at least
+        control.subgoal_seen_radius_m); none before the map is aligned."""
+        T = self.alignment
+        if T is None:
+            return []
+        floor = self.control.subgoal_seen_radius_m
+        return [
+            (T.apply(self.venue_xy[lid])[0], max(floor, self._position_std(T, lid)))
+            for lid in self.venue_xy
+            if lid not in self.found
+        ]
 
     # ------------------------------------------------------------ the venue map in the world (IV-C)
 
