@@ -51,7 +51,8 @@ class GoalKeeper:
     path: list[tuple[float, float]] | None = None
     visited: set[int] = field(default_factory=set)  # viewpoint instance ids retired
     set_aside: list[SetAside] = field(default_factory=list)
-    goals_log: list[tuple[float, str, float, float]] = field(default_factory=list)
+    # t, kind, x, y and the viewpoint's id (text instances >= 0, predicted places and facades < 0; None: a frontier)
+    goals_log: list[tuple[float, str, float, float, int | None]] = field(default_factory=list)
     replan_ms: list[float] = field(default_factory=list)
     tight_paths: int = 0  # goals planned again with control.tight_margin_m
     frontiers: list[Frontier] = field(default_factory=list)  # of the last replanning
@@ -208,7 +209,7 @@ class GoalKeeper:
             # a passage the safety margin closes (narrow, or walls mapped noisily into it) is still a way
             self.tight_paths += 1
             self.path = self.path_planner.plan(grid, start, self.goal.xy, self.robot.radius_m + tight)
-        self.goals_log.append((t, self.goal.kind, self.goal.xy[0], self.goal.xy[1]))
+        self.goals_log.append((t, self.goal.kind, self.goal.xy[0], self.goal.xy[1], self.goal.ref))
         if self.path is None:
             if self._failures == 0:
                 self._failing_since = t

@@ -436,7 +436,8 @@ def _summary_table(methods, columns, cell_trials) -> list[str]:
 
 
 def _goals_of(result: dict[str, Any]) -> list:
-    """The goals an episode planned (t, kind, x, y), from its trajectory.json; none if it has no file."""
+    """The goals an episode planned (t, kind, x, y[, viewpoint id]), from its trajectory.json; none if it has no
+    file."""
     data = _read_json(Path(result["out"]) / "trajectory.json")
     return data.get("goals", []) if isinstance(data, dict) else []
 
