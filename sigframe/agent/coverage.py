@@ -25,6 +25,7 @@ class CameraCoverage:
     ``max_incidence_deg``, from within that angle of the wall's normal)."""
 
     NORMAL_WINDOW_M = 0.5  # a wall's normal points to the free cells within this of it
+    SEEN_SLACK_CELLS = 2  # a wall cell counts as seen when one this near is (rays a degree apart miss cells between)
 
     def __init__(self, read_range_m: float, ray_step_deg: float = 1.0, max_incidence_deg: float | None = None) -> None:
         self.read_range_m = read_range_m
@@ -78,10 +79,10 @@ class CameraCoverage:
         walls = grid.occupied_within(xy, radius_m)
         if not len(walls):
             return 0, 0.0
-        seen = 0
+        seen, near = 0, range(-self.SEEN_SLACK_CELLS, self.SEEN_SLACK_CELLS + 1)
         for x, y in grid.to_world(walls):
             key = self._key(grid, (x, y))
-            seen += any((key[0] + dr, key[1] + dc) in self._seen for dr in range(-2, 3) for dc in range(-2, 3))
+            seen += any((key[0] + dr, key[1] + dc) in self._seen for dr in near for dc in near)
         return len(walls), seen / len(walls)
 
     def unseen_frontage(self, grid: OccupancyGrid, window: tuple[slice, slice] | None = None) -> np.ndarray:
@@ -99,7 +100,8 @@ class CameraCoverage:
             cells = grid.to_cell((keys[:, ::-1] + 0.5) * grid.resolution) - (rs.start, cs.start)
             ok = (cells[:, 0] >= 0) & (cells[:, 0] < lo.shape[0]) & (cells[:, 1] >= 0) & (cells[:, 1] < lo.shape[1])
             seen[cells[ok, 0], cells[ok, 1]] = True
-            seen = ndimage.binary_dilation(seen, np.ones((5, 5), bool))
+            side = 2 * self.SEEN_SLACK_CELLS + 1
+            seen = ndimage.binary_dilation(seen, np.ones((side, side), bool))
         rows, cols = np.nonzero(frontage & ~seen)
         return np.stack([rows + rs.start, cols + cs.start], axis=1)
 
