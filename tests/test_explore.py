@@ -123,6 +123,46 @@ def test_the_map_grows_past_its_first_extent_and_keeps_what_it_knew():
     assert fixed.grid.shape == (300, 300)  # 30 m at 0.1 m
 
 
+def test_walls_grazed_by_rays_stay_walls_with_keep_walls_share():
+    """Driving along a corridor, the rays that reach a side wall far ahead run within a cell of it for their
+    last metre: they cleared the wall's cells, leaving gaps that read as frontiers (the robot came back to
+    them again and again). With mapper keep_walls_share those cells stay occupied."""
+    from sigframe.types import CameraIntrinsics, Observation
+
+    K = CameraIntrinsics.from_hfov(64, 48, 70)
+    az = np.linspace(-math.pi, math.pi, 512, endpoint=False)  # a 512-step spinning LiDAR, two channels
+    sin = np.sin(az)
+    reach = 1.47 / np.maximum(np.abs(sin), 1e-9)  # walls at y = -1.47 and 1.47: inside a 0.1 m cell, near its edge
+    seen = reach < 25.0
+    rng = np.random.default_rng(0)
+
+    def scan(t: float, x: float) -> Observation:
+        r = reach[seen] + rng.normal(0, 0.01, seen.sum())
+        pts = np.stack([r * np.cos(az[seen]), r * np.sin(az[seen]), np.zeros(seen.sum())], 1)
+        T = np.eye(4)
+        T[0, 3], T[2, 3] = x, 0.9
+        pts = np.concatenate([pts, pts + [0.0, 0.0, 0.4]]).astype(np.float32)
+        return Observation(t, Pose2D(x, 0, 0), None, None, K, np.eye(4), pts, T)
+
+    def drive(share: float):
+        mapper = REG.build("mapper", "occupancy", extent_m=60, keep_walls_share=share)
+        for k, x in enumerate(np.arange(0.0, 20.0, 0.25)):
+            mapper.integrate(scan(0.1 * k, float(x)))
+        g = mapper.grid
+        walls = [
+            any(g.state_at((x, y)) == OCCUPIED for y in (s * 1.45, s * 1.55))
+            for x in np.arange(0, 20, 0.1)
+            for s in (-1, 1)
+        ]
+        fronts = [f for f in REG.build("frontier_detector", "grid").detect(g, Pose2D(20, 0, 0)) if -2 < f.xy[0] < 22]
+        return float(np.mean(walls)), fronts
+
+    kept, fronts = drive(0.15)
+    assert kept == 1.0 and fronts == []  # an unbroken wall on both sides, no frontier along the corridor
+    carved, fronts = drive(0.0)
+    assert carved < 0.7 and fronts  # the defect the option removes (the default keeps the old map)
+
+
 def test_viewpoint_placement():
     g = room_grid()
     pose = place_viewpoint(np.array([9.8, 5.0, 3.0]), np.array([-1.0, 0.0]), g, 3.0)

@@ -47,6 +47,16 @@ class LogOddsMapper(Mapper):
         l_max: float = Field(3.5, gt=0, le=50)
         azimuth_bins: int = Field(720, ge=90, le=36_000)
         temporal_consistency: bool = Field(True, description="drop obstacle points the previous scan did not see")
+        keep_walls_share: float = Field(
+            0.0,
+            ge=0,
+            lt=1,
+            description="in this last share of each ray before the obstacle it stops at, cells mapped occupied "
+            "are not cleared: a ray that grazes a wall runs within a cell of it for its last metre or more and "
+            "clears the wall's cells where the wall lies on a cell boundary, leaving a frontier along the wall "
+            "that comes back after every pass (beyond the paper; 0: every cell before the return is cleared). "
+            "Pedestrians mapped as static are still cleared by rays that end farther beyond them",
+        )
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)
@@ -93,6 +103,9 @@ class LogOddsMapper(Mapper):
         steps = np.arange(0, p.max_range_m, p.resolution * 0.7)
         A, S = np.meshgrid(angles, steps, indexing="ij")
         keep = S < carve[:, None]
+        # the part of each ray near the obstacle it stops at: there it clears no cell already mapped occupied
+        near_end = (S >= (1.0 - p.keep_walls_share) * carve[:, None]) & np.isfinite(nearest)[:, None]
+        near_end = near_end[keep]
         fx = origin[0] + (S * np.cos(A))[keep]
         fy = origin[1] + (S * np.sin(A))[keep]
         # work in the window the scan can reach (the grid is hundreds of metres square: whole-grid
@@ -107,7 +120,12 @@ class LogOddsMapper(Mapper):
         hits = np.zeros((r1 - r0, c1 - c0), bool)
         hits[hit_cells[:, 0], hit_cells[:, 1]] = True
         free_cells = grid.to_cell(np.stack([fx, fy], axis=1))
-        free_cells = free_cells[grid.inside(free_cells)] - (r0, c0)
+        inside = grid.inside(free_cells)
+        free_cells, near_end = free_cells[inside], near_end[inside]
+        if p.keep_walls_share > 0:
+            walls = grid.log_odds[free_cells[:, 0], free_cells[:, 1]] > 0
+            free_cells = free_cells[~(near_end & walls)]
+        free_cells = free_cells - (r0, c0)
         free_cells = free_cells[~hits[free_cells[:, 0], free_cells[:, 1]]]  # a cell hit now is not free
         self._update(free_cells + (r0, c0), p.l_free)
         if p.temporal_consistency:
