@@ -138,6 +138,16 @@ class RunSection(BaseModel):
         "a fit that judges it (enough landmarks agree) has it agree with three or more found ones (beyond the "
         "paper; false: a dropped landmark stays dropped)",
     )
+    anchor_min_score: float | None = Field(
+        None,
+        ge=0,
+        le=1,
+        description="a landmark recognised below this score is tentative until a view scores it this high: it "
+        "neither enters the venue map's alignment nor counts as found on the route, so a weak match of an "
+        "off-map shop's sign cannot steer g (with two landmarks the fit is exact and nothing can judge it) "
+        "(beyond the paper; null: every recognised landmark anchors the map). Pair it with run.confirm_score "
+        "so tentative signs get a viewpoint for a closer look",
+    )
     landmark_sigma_m: float = Field(
         3.0,
         gt=0,

@@ -177,13 +177,23 @@ class SignageAgent:
         self.parts.mapper.integrate(obs)
         self._understand_signage(obs, step)
         step.viewpoints = self._viewpoints(obs.t)
-        if len(self.found) >= 2:
+        if len(self.anchors) >= 2:
             self._align(obs.pose, obs.t)
         step.subgoal = self.subgoal
         return step
 
     def all_landmarks_found(self) -> bool:
         return set(self.id_of_name.values()) <= set(self.found)
+
+    @property
+    def anchors(self) -> dict[str, np.ndarray]:
+        """The found landmarks that anchor the venue map (its alignment, the route's progress): all of them, or
+        with run.anchor_min_score those a view has scored that high (weaker ones are tentative)."""
+        least = self.run.anchor_min_score
+        if least is None:
+            return self.found
+        entries, names = self.signage.entries, self.venue.landmark
+        return {lid: xy for lid, xy in self.found.items() if entries[names(lid).name].score >= least}
 
     # ------------------------------------------------------------ signage understanding (IV-B)
 
@@ -273,7 +283,8 @@ class SignageAgent:
             return []
         wanted = [self.next_id] if self.subgoal is not None and self.next_id is not None else []
         if self.goals.frontiers_detected == 0:
-            wanted += [lid for lid in self.place_viewpoint_id if lid not in self.found and lid not in wanted]
+            anchors = self.anchors
+            wanted += [lid for lid in self.place_viewpoint_id if lid not in anchors and lid not in wanted]
         out = []
         for lid in wanted:
             vid = self.place_viewpoint_id[lid]
@@ -324,11 +335,11 @@ class SignageAgent:
         T = self.alignment
         if T is None:
             return []
-        floor = self.control.subgoal_seen_radius_m
+        floor, anchors = self.control.subgoal_seen_radius_m, self.anchors
         return [
             (T.apply(self.venue_xy[lid])[0], max(floor, self._position_std(T, lid)))
             for lid in self.venue_xy
-            if lid not in self.found
+            if lid not in anchors
         ]
 
     # ------------------------------------------------------------ the venue map in the world (IV-C)
@@ -336,18 +347,19 @@ class SignageAgent:
     def _align(self, pose: Pose2D, t: float) -> None:
         for lid in set(self._suspects) & set(self.found):  # found again at another sign: that one it is
             del self._suspects[lid]
-        ids = list(self.found) + list(self._suspects)
+        anchors = self.anchors
+        ids = list(anchors) + list(self._suspects)
         T = self._fit(ids)
         judged = T is not None and T.inliers + len(T.outliers) >= len(ids)  # each agreed with the fit or was refused
         if T is not None and self._suspects and not judged:  # too few agree to judge the dropped ones again
-            ids = list(self.found)
+            ids = list(anchors)
             T = self._fit(ids)
         if T is not None:
             outliers = {ids[k] for k in T.outliers}
             for lid in ids:
-                if lid in self.found and lid in outliers:
+                if lid in anchors and lid in outliers:
                     self._drop_landmark(lid, t)
-                elif lid in self._suspects and lid not in outliers and len(self.found) >= self.RESTORE_MIN_FOUND:
+                elif lid in self._suspects and lid not in outliers and len(anchors) >= self.RESTORE_MIN_FOUND:
                     self._restore_landmark(lid, t)
             self.alignment = T
             self.subgoal = self._subgoal(T, pose, t)
@@ -403,7 +415,7 @@ class SignageAgent:
         found landmarks pin g down (the planner may weigh Eq. 3 by it); with
         ``run.subgoal_max_std_m`` set, None while that is too loose.
         """
-        run, found, last_id = self.run, set(self.found), self.last_id
+        run, found, last_id = self.run, set(self.anchors), self.last_id
         self._bring_back_mispredicted(T, t)
         nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
         patient = {lid for lid, where in self._passed.items() if where is None}
@@ -443,7 +455,7 @@ class SignageAgent:
         if T.covariance is not None:
             return float(T.position_std(self.venue_xy[lid])[0])
         sigma = max(self.run.landmark_sigma_m, T.rms)
-        return float(prediction_std([self.venue_xy[i] for i in self.found], self.venue_xy[lid], sigma)[0])
+        return float(prediction_std([self.venue_xy[i] for i in self.anchors], self.venue_xy[lid], sigma)[0])
 
     def _place_seen(self, g: np.ndarray) -> bool:
         """The walls around g were in the camera's view (run.subgoal_retire_seen; control's seen radius)."""
