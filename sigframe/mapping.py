@@ -76,14 +76,19 @@ class OccupancyGrid:
         ok = dist >= robot_radius
         return ok & ((s == FREE) | (allow_unknown & (s == UNKNOWN)))
 
+    def window_around(self, xy, radius_m: float) -> tuple[slice, slice]:
+        """Row and column slices of the square of cells within ``radius_m`` of the world point ``xy``."""
+        r, c = self.to_cell(np.asarray(xy, float)[:2][None])[0]
+        k = int(math.ceil(radius_m / self.resolution))
+        return slice(max(0, r - k), max(0, r + k + 1)), slice(max(0, c - k), max(0, c + k + 1))
+
     def occupied_within(self, xy, radius_m: float) -> np.ndarray:
         """(N, 2) (row, col) of the occupied cells within ``radius_m`` of the world point ``xy``."""
-        c = self.to_cell(np.asarray(xy, float)[:2][None])[0]
-        k = int(math.ceil(radius_m / self.resolution))
-        r0, c0 = max(0, c[0] - k), max(0, c[1] - k)
-        rows, cols = np.nonzero(self.log_odds[r0 : c[0] + k + 1, c0 : c[1] + k + 1] >= self.occupied_above)
-        cells = np.stack([rows + r0, cols + c0], axis=1)
-        return cells[np.sum((cells - c) ** 2, axis=1) <= k * k]
+        rs, cs = self.window_around(xy, radius_m)
+        rows, cols = np.nonzero(self.log_odds[rs, cs] >= self.occupied_above)
+        cells = np.stack([rows + rs.start, cols + cs.start], axis=1)
+        centre, k = self.to_cell(np.asarray(xy, float)[:2][None])[0], int(math.ceil(radius_m / self.resolution))
+        return cells[np.sum((cells - centre) ** 2, axis=1) <= k * k]
 
     def toward_free(self, cell, radius_m: float = 0.5) -> np.ndarray | None:
         """World (x, y) direction from ``cell`` (row, col) to the mean of the free cells within ``radius_m``

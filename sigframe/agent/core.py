@@ -320,9 +320,7 @@ class SignageAgent:
                 out[vid] = Viewpoint(pose, run.facade_viewpoint_score * (1.0 + gain * near), vid)
         if run.subgoal_facade_score is not None and self.subgoal is not None:
             radius = self.control.subgoal_seen_radius_m
-            (r, c), k = grid.to_cell(self.subgoal)[0], int(math.ceil(radius / grid.resolution))
-            window = (slice(max(0, r - k), max(0, r + k + 1)), slice(max(0, c - k), max(0, c + k + 1)))
-            cells = self.coverage.unseen_frontage(grid, window)
+            cells = self.coverage.unseen_frontage(grid, grid.window_around(self.subgoal, radius))
             cells = cells[np.linalg.norm(grid.to_world(cells) - self.subgoal, axis=1) <= radius]
             for vid, pose in facade_viewpoints(grid, cells, run.viewpoint_distance_m, spacing):
                 out[vid] = Viewpoint(pose, max(run.subgoal_facade_score, out[vid].score if vid in out else 0.0), vid)
