@@ -53,7 +53,7 @@ class LogOddsMapper(Mapper):
             lt=1,
             description="in this last share of each ray before the obstacle it stops at, cells mapped occupied "
             "are not cleared: a ray that grazes a wall runs within a cell of it for its last metre or more and "
-            "clears the wall's cells where the wall lies on a cell boundary, leaving a frontier along the wall "
+            "clears the wall's cells where the wall lies near a cell's edge, leaving a frontier along the wall "
             "that comes back after every pass (beyond the paper; 0: every cell before the return is cleared). "
             "Pedestrians mapped as static are still cleared by rays that end farther beyond them",
         )
