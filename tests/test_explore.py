@@ -274,42 +274,50 @@ def test_weakly_recognised_landmarks_do_not_anchor_the_venue_map_until_a_view_sc
     from sigframe.signage import SignageMap, TextInstance
 
     venue, route, venue_xy = _line_venue()  # L0..L4, 10 m apart once aligned at 0.1
+    pose = Pose2D(0.0, 0.0, 0.0)
+
+    def read(agent, lid, xy, score, t):
+        agent.signage.update(
+            f"shop{lid[1]}", TextInstance(int(lid[1]), np.array([*xy, 2.5]), np.ones(2), None), score, t
+        )
+        agent.found[lid] = np.array(xy)
+        agent.last_id = lid
 
     def agent_with(anchor_min_score):
         agent = _bare_agent(
             venue, route, venue_xy, subgoal_patience_s=None, subgoal_max_std_m=None, anchor_min_score=anchor_min_score
         )
         agent.parts = SimpleNamespace(
-            aligner=REG.build("aligner", "kalman", landmark_sigma_m=1.0), fusion=SimpleNamespace(instances=[])
+            aligner=REG.build("aligner", "kalman", landmark_sigma_m=1.0, min_agreeing=3),
+            fusion=SimpleNamespace(instances=[]),
         )
         agent.signage, agent._rejected, agent.dropped = SignageMap(), set(), []
-        # L2 is read weakly at its place; "L3" weakly too, but at another shop's sign 25 m off the line
-        signs = {
-            "L0": ((0.0, 0.0), 0.9),
-            "L1": ((10.0, 0.0), 0.9),
-            "L2": ((20.0, 0.0), 0.52),
-            "L3": ((8.0, 25.0), 0.52),
-        }
-        for k, (lid, (xy, score)) in enumerate(signs.items()):
-            agent.signage.update(f"shop{lid[1]}", TextInstance(k, np.array([*xy, 2.5]), np.ones(2), None), score, 1.0)
-            agent.found[lid] = np.array(xy)
-        agent.last_id = "L3"
-        agent._align(Pose2D(0.0, 0.0, 0.0), 10.0)
+        agent.id_of_name = {lm.name: lm.id for lm in venue.landmarks}
+        read(agent, "L0", (0.0, 0.0), 0.9, 1.0)
+        read(agent, "L3", (8.0, 25.0), 0.52, 2.0)  # a weak match of another shop's sign, 25 m off the line
+        read(agent, "L1", (10.0, 0.0), 0.9, 3.0)
+        agent._align(pose, 10.0)
         return agent
 
     agent = agent_with(0.55)
-    assert set(agent.anchors) == {"L0", "L1"} and set(agent.found) == {"L0", "L1", "L2", "L3"}
+    assert set(agent.anchors) == {"L0", "L1"} and set(agent.found) == {"L0", "L1", "L3"}
     assert agent.alignment.apply(venue_xy["L4"])[0] == pytest.approx([40.0, 0.0], abs=1.5)  # two points, a prior
-    assert agent.next_id == "L4"  # the route takes the tentative ones as not found yet: L2 is still to come
-    # a closer view scores L2's sign higher: now it anchors the map, and the route has it
-    agent.signage.update("shop2", TextInstance(2, np.array([20.0, 0.0, 2.5]), np.ones(2), None), 0.8, 20.0)
-    agent._align(Pose2D(0.0, 0.0, 0.0), 20.0)
-    assert set(agent.anchors) == {"L0", "L1", "L2"} and agent.next_id == "L4"
-    assert agent.alignment.apply(venue_xy["L4"])[0] == pytest.approx([40.0, 0.0], abs=1.0)
-    # without the option the false one is fitted: three true landmarks cannot outvote it, g moves
+    assert agent.next_id == "L2" and agent.dropped == []  # two anchors and it: too few agree to judge it
+    assert not agent.all_landmarks_found()
+    # without the option the weak one is fitted, and with three nothing can judge it: g moves metres
     loose = agent_with(None)
     assert set(loose.anchors) == set(loose.found) and loose.dropped == []
-    assert np.linalg.norm(loose.alignment.apply(venue_xy["L4"])[0] - [40.0, 0.0]) > 3.0
+    assert np.linalg.norm(loose.alignment.apply(venue_xy["L2"])[0] - [20.0, 0.0]) > 3.0
+    # L2 read weakly where the map puts it: three agree, which judges "L3" false
+    read(agent, "L2", (20.0, 0.0), 0.52, 20.0)
+    agent._align(pose, 20.0)
+    assert agent.dropped == [(20.0, "shop3")] and set(agent.found) == {"L0", "L1", "L2"}
+    assert set(agent.anchors) == {"L0", "L1"} and agent.next_id == "L3"  # L2 still tentative
+    # a closer view scores L2's sign higher: now it anchors the map
+    read(agent, "L2", (20.0, 0.0), 0.8, 30.0)
+    agent._align(pose, 30.0)
+    assert set(agent.anchors) == {"L0", "L1", "L2"} and agent.next_id == "L3"
+    assert agent.alignment.apply(venue_xy["L3"])[0] == pytest.approx([30.0, 0.0], abs=1.0)  # where to look
 
 
 def test_alignment_refuses_duplicate_landmarks_and_handles_collinear_ones():

@@ -183,12 +183,14 @@ class SignageAgent:
         return step
 
     def all_landmarks_found(self) -> bool:
-        return set(self.id_of_name.values()) <= set(self.found)
+        """Every landmark recognised, each one anchoring the map (a tentative one may be another shop's)."""
+        return set(self.id_of_name.values()) <= set(self.anchors)
 
     @property
     def anchors(self) -> dict[str, np.ndarray]:
-        """The found landmarks that anchor the venue map (its alignment, the route's progress): all of them, or
-        with run.anchor_min_score those a view has scored that high (weaker ones are tentative)."""
+        """The found landmarks that anchor the venue map (its alignment, the route's progress, the search's end):
+        all of them, or with run.anchor_min_score those a view has scored that high. A weaker one is tentative:
+        fitted only when the fit can judge it (enough landmarks agree), and dropped when it does not agree."""
         least = self.run.anchor_min_score
         if least is None:
             return self.found
@@ -346,16 +348,17 @@ class SignageAgent:
         for lid in set(self._suspects) & set(self.found):  # found again at another sign: that one it is
             del self._suspects[lid]
         anchors = self.anchors
-        ids = list(anchors) + list(self._suspects)
+        tentative = [lid for lid in self.found if lid not in anchors]
+        ids = list(anchors) + tentative + list(self._suspects)
         T = self._fit(ids)
         judged = T is not None and T.inliers + len(T.outliers) >= len(ids)  # each agreed with the fit or was refused
-        if T is not None and self._suspects and not judged:  # too few agree to judge the dropped ones again
+        if T is not None and len(ids) > len(anchors) and not judged:  # too few agree to judge the others: anchors only
             ids = list(anchors)
             T = self._fit(ids)
         if T is not None:
             outliers = {ids[k] for k in T.outliers}
             for lid in ids:
-                if lid in anchors and lid in outliers:
+                if lid in self.found and lid in outliers:
                     self._drop_landmark(lid, t)
                 elif lid in self._suspects and lid not in outliers and len(anchors) >= self.RESTORE_MIN_FOUND:
                     self._restore_landmark(lid, t)
