@@ -103,9 +103,9 @@ class LogOddsMapper(Mapper):
         steps = np.arange(0, p.max_range_m, p.resolution * 0.7)
         A, S = np.meshgrid(angles, steps, indexing="ij")
         keep = S < carve[:, None]
-        # the part of each ray near the obstacle it stops at: there it clears no cell already mapped occupied
-        near_end = (S >= (1.0 - p.keep_walls_share) * carve[:, None]) & np.isfinite(nearest)[:, None]
-        near_end = near_end[keep]
+        near_end = None  # the part of each ray near the obstacle it stops at: it clears no cell mapped occupied
+        if p.keep_walls_share > 0:
+            near_end = ((S >= (1.0 - p.keep_walls_share) * carve[:, None]) & np.isfinite(nearest)[:, None])[keep]
         fx = origin[0] + (S * np.cos(A))[keep]
         fy = origin[1] + (S * np.sin(A))[keep]
         # work in the window the scan can reach (the grid is hundreds of metres square: whole-grid
@@ -121,10 +121,10 @@ class LogOddsMapper(Mapper):
         hits[hit_cells[:, 0], hit_cells[:, 1]] = True
         free_cells = grid.to_cell(np.stack([fx, fy], axis=1))
         inside = grid.inside(free_cells)
-        free_cells, near_end = free_cells[inside], near_end[inside]
-        if p.keep_walls_share > 0:
+        free_cells = free_cells[inside]
+        if near_end is not None:
             walls = grid.log_odds[free_cells[:, 0], free_cells[:, 1]] > 0
-            free_cells = free_cells[~(near_end & walls)]
+            free_cells = free_cells[~(near_end[inside] & walls)]
         free_cells = free_cells - (r0, c0)
         free_cells = free_cells[~hits[free_cells[:, 0], free_cells[:, 1]]]  # a cell hit now is not free
         self._update(free_cells + (r0, c0), p.l_free)
