@@ -17,6 +17,8 @@ from sigframe.errors import InputError
 from sigframe.registry import Params
 from sigframe.types import TextRegion
 
+from .curved import ARC_SAGITTAS, arc_unwarp, chain_fragments, confident_chars, upright_quad
+
 FEATURE_TENSOR = "p2o.pd_op.transpose.8.0"  # sequence features before the CTC head, [B, W/8, 120]
 REC_HEIGHT = 48
 REC_MODEL = "PP-OCRv6_rec_small.onnx"
@@ -92,6 +94,26 @@ class PPOCRSpotter(Spotter):
         zoom_prob: float = Field(0.1, gt=0, lt=1, description="probability-map level that marks a text-like area")
         zoom_min_area_px: int = Field(150, ge=1, le=100_000, description="smaller text-like areas are not zoomed")
         zoom_side_px: int = Field(448, ge=64, le=2048, description="an area is enlarged to this longest side (<= 3x)")
+        arc_regions: int = Field(
+            0,
+            ge=0,
+            le=16,
+            description="curved text (beyond the paper; curved.py): up to this many weak squat regions and chains "
+            "of fragments a frame, largest first, are read again straightened along arcs, and the reading with the "
+            "most confident characters is kept (arched shop names; 0: off)",
+        )
+        arc_max_score: float = Field(0.95, gt=0, le=1, description="regions read at this mean confidence are kept")
+        arc_max_aspect: float = Field(
+            4.0, gt=1, le=50, description="a region longer than this many heights is a straight line: not tried"
+        )
+        arc_min_height_px: float = Field(16.0, ge=1, le=1000, description="smaller regions are not tried")
+        arc_join_gap: float = Field(
+            1.5,
+            ge=0,
+            le=5,
+            description="boxes that continue one another within this many text heights are read as one line "
+            "(0: no chains)",
+        )
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)
@@ -195,10 +217,69 @@ class PPOCRSpotter(Spotter):
         crops = [crops[i] for i in order]
         keep = [keep[i] for i in order]
         texts, scores, feats, probs = self.recognize(crops)
-        return [
+        regions = [
             TextRegion(quads[k], t, s, float(det_scores[k]), f, p, crop)
             for k, t, s, f, p, crop in zip(keep, texts, scores, feats, probs, crops)
         ]
+        return self._read_arcs(rgb, regions) if self.params.arc_regions else regions
+
+    def _read_arcs(self, rgb: np.ndarray, regions: list[TextRegion]) -> list[TextRegion]:
+        """Weak squat regions and chains of fragments read again along arcs (``arc_regions``; curved.py).
+
+        A region keeps its reading unless an arc reads at least one more confident character; a chain becomes
+        one region when its best reading has at least 0.8 of its fragments' confident characters together
+        (fragments overlap, so their sum counts some characters twice)."""
+        p = self.params
+        chains = []
+        if p.arc_join_gap > 0 and len(regions) > 1:
+            quads = np.stack([r.quad for r in regions]).astype(np.float32)
+            chains = [c for c in chain_fragments(quads, p.arc_join_gap) if len(c) > 1]
+        chained = {i for c in chains for i in c}
+        tries = [(upright_quad(np.concatenate([regions[i].quad for i in c])), c) for c in chains]
+        for i, r in enumerate(regions):
+            h, w = r.crop.shape[:2]
+            if (
+                i not in chained
+                and r.score < p.arc_max_score
+                and h >= p.arc_min_height_px
+                and w <= p.arc_max_aspect * h
+            ):
+                tries.append((r.quad, [i]))
+        tries.sort(key=lambda t: -cv2.contourArea(t[0].astype(np.float32)))
+        replaced: dict[int, TextRegion | None] = {}
+        for quad, members in tries[: p.arc_regions]:
+            whole = len(members) > 1
+            crop = _rectify(rgb, quad) if whole else regions[members[0]].crop
+            if crop is None:
+                continue
+            text, score, feature, char_probs, best_crop = self._best_arc(crop, straight=whole)
+            before = sum(confident_chars(regions[i].text, regions[i].score) for i in members)
+            if confident_chars(text, score) < (0.8 * before if whole else before + 1.0):
+                continue
+            det = max(regions[i].det_score for i in members)
+            replaced[members[0]] = TextRegion(quad, text, score, det, feature, char_probs, best_crop)
+            replaced.update({i: None for i in members[1:]})
+        out = [replaced.get(i, r) for i, r in enumerate(regions)]
+        return [r for r in out if r is not None]
+
+    def _best_arc(self, crop: np.ndarray, straight: bool):
+        """The most confident reading of ``crop`` straightened along the arcs of ARC_SAGITTAS, both ways up
+        (and as it is, when ``straight``), then halfway to the neighbouring sagittas of the best one."""
+        tried = [(s, up) for up in (True, False) for s in ARC_SAGITTAS]
+        crops = [arc_unwarp(crop, s, up) for s, up in tried]
+        if straight:
+            tried.append((0.0, True))
+            crops.append(crop)
+        readings = list(zip(*self.recognize(crops), crops))
+        best = max(range(len(readings)), key=lambda k: confident_chars(*readings[k][:2]))
+        sagitta, up = tried[best]
+        if sagitta > 0:
+            k = ARC_SAGITTAS.index(sagitta)
+            finer = [(ARC_SAGITTAS[k] + ARC_SAGITTAS[j]) / 2 for j in (k - 1, k + 1) if 0 <= j < len(ARC_SAGITTAS)]
+            more = [arc_unwarp(crop, s, up) for s in finer]
+            readings += list(zip(*self.recognize(more), more))
+            best = max(range(len(readings)), key=lambda k: confident_chars(*readings[k][:2]))
+        return readings[best]
 
     def recognize(self, crops: list[np.ndarray]):
         """Strings, confidences, features and character posteriors of rectified text crops."""

@@ -64,6 +64,11 @@ DEFAULT_METHODS: dict[str, dict[str, Any]] = {
         "generator": {"name": "synth"},
         "recognizer": _CALIBRATED,
     },
+    "the same + arcs read straightened": {
+        "spotter": {"name": "ppocr", "params": {"zoom_regions": 3, "arc_regions": 3}},
+        "generator": {"name": "synth"},
+        "recognizer": _CALIBRATED,
+    },
 }
 
 

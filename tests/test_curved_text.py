@@ -1,0 +1,133 @@
+"""Curved text: fragments chained into lines, arcs straightened, arched sign names read whole."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import cv2
+import numpy as np
+import pytest
+from rapidfuzz.distance import Levenshtein
+
+from sigframe import default_registry
+from sigframe_plugins.spotters.curved import arc_unwarp, chain_fragments, confident_chars, upright_quad
+
+REG = default_registry()
+
+
+def _rotated_box(cx: float, cy: float, length: float, height: float, deg: float) -> np.ndarray:
+    return cv2.boxPoints(((cx, cy), (length, height), deg)).astype(np.float32)
+
+
+def _arc_fragments(count: int, radius: float = 200.0, span_deg: float = 120.0, height: float = 30.0):
+    """Boxes tangent to an arc over a circle (text set on top of it), left to right."""
+    angles = np.radians(np.linspace(-span_deg / 2, span_deg / 2, 2 * count + 1)[1::2])
+    length = radius * np.radians(span_deg) / count * 0.95  # a little gap between the pieces
+    return [
+        _rotated_box(320 + radius * np.sin(a), 300 - radius * np.cos(a), length, height, np.degrees(a)) for a in angles
+    ]
+
+
+def test_fragments_along_an_arc_chain_in_reading_order_whatever_order_they_come_in():
+    boxes = _arc_fragments(4)
+    order = [2, 0, 3, 1]
+    chains = chain_fragments(np.stack([boxes[k] for k in order]))
+    assert [[order[i] for i in chain] for chain in chains] == [[0, 1, 2, 3]]
+
+
+def test_stacked_lines_far_boxes_odd_heights_and_columns_do_not_chain():
+    line = _rotated_box(200, 100, 160, 30, 0)
+    below = _rotated_box(200, 140, 160, 30, 0)  # the next line of a two-line sign: no end meets a start
+    far = _rotated_box(420, 100, 100, 30, 0)  # 100 px (over 3 heights) after the line's end
+    tiny = _rotated_box(305, 100, 40, 12, 0)  # a small tag right after the line: 2.5x smaller
+    column = _rotated_box(300, 300, 200, 40, 90)  # vertical CJK
+    column2 = _rotated_box(300, 520, 200, 40, 90)
+    assert chain_fragments(np.stack([line, below, far, tiny, column, column2])) == []
+    after = _rotated_box(310, 102, 40, 28, 3)
+    assert chain_fragments(np.stack([after, line])) == [[1, 0]]
+
+
+def test_upright_quad_runs_left_to_right_then_down():
+    points = np.concatenate(_arc_fragments(3))
+    q = upright_quad(points)
+    assert q[1, 0] > q[0, 0] and q[3, 1] > q[0, 1]  # first side rightwards, second downwards
+    assert np.linalg.norm(q[1] - q[0]) > np.linalg.norm(q[3] - q[0])
+    inside = [cv2.pointPolygonTest(q.reshape(-1, 1, 2), tuple(map(float, p)), True) >= -1 for p in points]
+    assert all(inside)
+
+
+@pytest.mark.parametrize("arched_up", [True, False])
+def test_arc_unwarp_straightens_a_band_drawn_along_its_arc(arched_up):
+    h, w, sagitta = 100, 300, 0.6
+    crop = np.zeros((h, w, 3), np.uint8)
+    thickness = h * (1 - sagitta)
+    x = np.arange(w, dtype=float)
+    u = 2 * x / (w - 1) - 1
+    centre = thickness / 2 + sagitta * h * u**2 if arched_up else h - thickness / 2 - sagitta * h * u**2
+    for xi, yi in zip(x, centre):  # a thin bright line along the centre
+        cv2.circle(crop, (int(xi), int(round(yi))), 2, (255, 255, 255), -1)
+    flat = arc_unwarp(crop, sagitta, arched_up)[..., 0].astype(float)
+    rows = flat.shape[0]
+    peak = flat[:, 5:-5].argmax(axis=0)  # each column's brightest row: the line, now straight
+    assert np.all(np.abs(peak - (rows - 1) / 2) <= 2)
+    assert flat.shape[1] > w  # one column a pixel of arc length: the arc is longer than the crop
+    bent = arc_unwarp(crop, 0.3, arched_up)[..., 0].astype(float)
+    assert np.ptp(bent[:, 5:-5].argmax(axis=0)) > 10  # the wrong arc leaves it bent
+
+
+def test_confident_chars_weighs_length_by_confidence():
+    assert confident_chars("Go Sport", 0.5) == pytest.approx(3.5)
+    assert confident_chars("", 0.9) == 0.0
+
+
+@pytest.fixture(scope="module")
+def arched_signs():
+    from sigframe_plugins.environments.sim_mall.signs import render_sign, sample_style
+
+    out = []
+    for name, seed in (("Maison du Monde", 0), ("Bibliothèque Kateb Yacine", 3), ("Maison du Monde", 1)):
+        rng = np.random.default_rng(seed)
+        style = replace(sample_style(rng, name), layout="arched", material="painted")
+        img = render_sign(name, style, rng)
+        scale = min(120 / img.shape[0], 600 / img.shape[1])
+        small = cv2.resize(img, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+        frame = np.full((480, 640, 3), 128, np.uint8)
+        frame[100 : 100 + small.shape[0], 10 : 10 + small.shape[1]] = small
+        out.append((name, frame))
+    return out
+
+
+def _best_similarity(regions, name: str) -> float:
+    fold = name.casefold().replace(" ", "")
+    return max(
+        (Levenshtein.normalized_similarity(r.text.casefold().replace(" ", ""), fold) for r in regions), default=0
+    )
+
+
+def test_arched_sign_names_are_read_whole_with_arc_regions(arched_signs):
+    plain = REG.build("spotter", "ppocr", zoom_regions=3)
+    arcs = REG.build("spotter", "ppocr", zoom_regions=3, arc_regions=3)
+    before = [_best_similarity(plain.spot(frame), name) for name, frame in arched_signs]
+    after = [_best_similarity(arcs.spot(frame), name) for name, frame in arched_signs]
+    assert max(before) < 0.7  # a squat box around the arc, or fragments of it
+    assert min(after) >= 0.85, after
+
+
+def test_arc_regions_leave_straight_text_as_it_was():
+    """Short straight names are squat boxes too: tried along arcs (arc_max_score 1: every one is), they keep
+    their straight reading, because an arc reads no more of them."""
+    from sigframe_plugins.generators import _plain_render
+
+    frame = np.full((480, 640, 3), 200, np.uint8)
+    for k, name in enumerate(("CHIMAC", "Zara", "Fnac")):
+        img = np.asarray(_plain_render(name, 40, fg=(250, 250, 250), bg=(30, 60, 90)))
+        frame[40 + 140 * k : 40 + 140 * k + img.shape[0], 60 : 60 + img.shape[1]] = img
+    plain = REG.build("spotter", "ppocr")
+    arcs = REG.build("spotter", "ppocr", arc_regions=3, arc_max_score=1.0)
+    tried = []
+    real = arcs._best_arc
+    arcs._best_arc = lambda crop, straight: tried.append(crop.shape) or real(crop, straight)
+    a, b = plain.spot(frame), arcs.spot(frame)
+    assert len(tried) == 3 and len(a) == 3
+    assert [(r.text, r.score) for r in a] == [(r.text, r.score) for r in b]
+    assert all(np.array_equal(x.feature, y.feature) for x, y in zip(a, b))
