@@ -1,7 +1,8 @@
 """The text detector in fp32 and int8 (and with the zoomed second pass): speed, and recognition of simulated signs
 seen from afar and askew.
 
-    python benchmarks/speed_spotter.py [--config examples/explore-scene2.yaml] [--repeats 15] [--zoom 3]
+    python benchmarks/speed_spotter.py [--config examples/explore-scene2.yaml] [--method PRESET] [--repeats 15]
+        [--zoom 3] [--arcs 3]
 
 Every landmark sign of the config's simulated venue is viewed from 4, 8, 12
 and 16 m, head-on and 40 degrees to either side (views whose pose is blocked,
@@ -9,7 +10,10 @@ or where the sign covers under 50 pixels, are skipped). For each detector
 precision: in how many views the right name is recognised (the config's
 recognizer over every venue name, score >= its gamma_recall) and the median
 detector and spotter (detector + recognition) times. Medians on this machine:
-compare within one run.
+compare within one run. ``--arcs`` adds fp32 with the zoomed pass, without and with
+arched text read along its arc (the open-world presets' spotter). ``--method`` applies
+a preset's overrides first (its recognizer, say); each variant sets the spotter's
+precision, zoom and arcs itself.
 """
 
 from __future__ import annotations
@@ -44,15 +48,20 @@ def sign_views(env, distances=(4.0, 8.0, 12.0, 16.0), angles=(-40.0, 0.0, 40.0))
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default=str(REPO / "examples" / "explore-scene2.yaml"))
+    ap.add_argument("--method", default=None, help="a method preset whose overrides apply first (sigframe methods)")
     ap.add_argument("--repeats", type=int, default=15, help="detector runs timed per precision")
     ap.add_argument("--zoom", type=int, default=3, help="also int8 with this many zoomed second-pass areas (0: not)")
+    ap.add_argument("--only", default=None, help="run only these variants (comma-separated names, as printed)")
+    ap.add_argument("--arcs", type=int, default=3, help="also fp32+zoom with this many arc tries a frame (0: not)")
     args = ap.parse_args()
 
     from sigframe.config import load_config
+    from sigframe.harness.methods import Method
     from sigframe.registry import Kind
     from sigframe.signage import TextEvidence
 
-    cfg = load_config(args.config, ["environment.params.world.pedestrians=0"])
+    overrides = Method.parse(args.method).overrides if args.method else ()
+    cfg = load_config(args.config, [*overrides, "environment.params.world.pedestrians=0"])
     c = cfg.components
     env = c[Kind.ENVIRONMENT].build()
     try:
@@ -63,9 +72,19 @@ def main() -> None:
     generator = c[Kind.GENERATOR].build() if Kind.GENERATOR in c else None
     out = {"config": args.config, "views": len(views)}
     spotter_spec = c[Kind.SPOTTER]
-    variants = {"fp32": {"det_precision": "fp32"}, "int8": {"det_precision": "int8"}}
+    plain = {"zoom_regions": 0, "arc_regions": 0}
+    variants = {"fp32": {**plain, "det_precision": "fp32"}, "int8": {**plain, "det_precision": "int8"}}
     if args.zoom:
-        variants[f"int8+zoom{args.zoom}"] = {"det_precision": "int8", "zoom_regions": args.zoom}
+        variants[f"int8+zoom{args.zoom}"] = {**plain, "det_precision": "int8", "zoom_regions": args.zoom}
+    if args.arcs:
+        zoom = {**plain, "det_precision": "fp32", "zoom_regions": args.zoom}
+        variants[f"fp32+zoom{args.zoom}"] = zoom
+        variants[f"fp32+zoom{args.zoom}+arcs{args.arcs}"] = {**zoom, "arc_regions": args.arcs}
+    if args.only:
+        unknown = set(args.only.split(",")) - set(variants)
+        if unknown:
+            ap.error(f"--only: no variant {', '.join(sorted(unknown))}; there are {', '.join(variants)}")
+        variants = {k: v for k, v in variants.items() if k in args.only.split(",")}
     for precision, update in variants.items():
         spotter = spotter_spec.info.cls(spotter_spec.params.model_copy(update=update))
         recognizer = c[Kind.RECOGNIZER].build()
@@ -97,7 +116,8 @@ def main() -> None:
             "spotter_ms_median": round(statistics.median(spot_ms), 1),
         }
         print(precision, json.dumps(out[precision]), flush=True)
-    out["detector_speedup"] = round(out["fp32"]["detector_ms_median"] / out["int8"]["detector_ms_median"], 2)
+    if "fp32" in out and "int8" in out:
+        out["detector_speedup"] = round(out["fp32"]["detector_ms_median"] / out["int8"]["detector_ms_median"], 2)
     print(json.dumps(out, indent=1, ensure_ascii=False))
 
 

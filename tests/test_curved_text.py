@@ -10,7 +10,14 @@ import pytest
 from rapidfuzz.distance import Levenshtein
 
 from sigframe import default_registry
-from sigframe_plugins.spotters.curved import arc_unwarp, chain_fragments, confident_chars, upright_quad
+from sigframe_plugins.spotters.curved import (
+    arc_unwarp,
+    chain_bend,
+    chain_fragments,
+    confident_chars,
+    kernel_bend,
+    upright_quad,
+)
 
 REG = default_registry()
 
@@ -114,8 +121,8 @@ def test_arched_sign_names_are_read_whole_with_arc_regions(arched_signs):
 
 
 def test_arc_regions_leave_straight_text_as_it_was():
-    """Short straight names are squat boxes too: tried along arcs (arc_max_score 1: every one is), they keep
-    their straight reading, because an arc reads no more of them."""
+    """Short straight names are squat boxes too, but their text kernels do not bend: none is tried along arcs
+    (with arc_max_score 1 every one is a candidate), and the regions are the same as without the option."""
     from sigframe_plugins.generators import _plain_render
 
     frame = np.full((480, 640, 3), 200, np.uint8)
@@ -126,8 +133,35 @@ def test_arc_regions_leave_straight_text_as_it_was():
     arcs = REG.build("spotter", "ppocr", arc_regions=3, arc_max_score=1.0)
     tried = []
     real = arcs._best_arc
-    arcs._best_arc = lambda crop, straight: tried.append(crop.shape) or real(crop, straight)
+    arcs._best_arc = lambda crop, bend: tried.append(bend) or real(crop, bend)
     a, b = plain.spot(frame), arcs.spot(frame)
-    assert len(tried) == 3 and len(a) == 3
+    assert tried == [] and len(a) == 3
     assert [(r.text, r.score) for r in a] == [(r.text, r.score) for r in b]
     assert all(np.array_equal(x.feature, y.feature) for x, y in zip(a, b))
+
+
+def test_kernel_bend_tells_an_arc_from_a_straight_or_slanted_line():
+    h, w = 100, 240
+    u = np.linspace(-1, 1, w)
+    for centre, expected in (
+        (60 - 0 * u, 0),  # straight
+        (50 + 20 * u, 0),  # slanted (seen askew): still straight
+        (30 + 40 * u**2, 1),  # ends low: text over a circle
+        (80 - 40 * u**2, -1),  # ends high
+    ):
+        kernel = np.zeros((h, w), np.uint8)
+        for x, y in enumerate(centre):
+            kernel[int(y) - 8 : int(y) + 8, x] = 1  # a kernel 16 px thick
+        assert kernel_bend(kernel) == expected
+    assert kernel_bend(np.zeros((h, w), np.uint8)) == 0  # no kernel
+
+
+def test_chain_bend_follows_the_turn_of_its_fragments():
+    boxes = np.stack(_arc_fragments(4))
+    assert chain_bend(boxes) == 1  # over a circle: the text turns down
+    mirrored = boxes.copy()
+    mirrored[..., 1] = 600 - mirrored[..., 1]  # under a circle (a smile): it turns up
+    order = chain_fragments(mirrored)[0]
+    assert chain_bend(mirrored[order]) == -1
+    straight = np.stack([_rotated_box(100 + 110 * k, 100 + 5 * k, 100, 30, 2.6) for k in range(3)])
+    assert chain_bend(straight) == 0

@@ -17,7 +17,7 @@ from sigframe.errors import InputError
 from sigframe.registry import Params
 from sigframe.types import TextRegion
 
-from .curved import ARC_SAGITTAS, arc_unwarp, chain_fragments, confident_chars, upright_quad
+from .curved import ARC_SAGITTAS, arc_unwarp, chain_bend, chain_fragments, confident_chars, kernel_bend, upright_quad
 
 FEATURE_TENSOR = "p2o.pd_op.transpose.8.0"  # sequence features before the CTC head, [B, W/8, 120]
 REC_HEIGHT = 48
@@ -221,38 +221,39 @@ class PPOCRSpotter(Spotter):
             TextRegion(quads[k], t, s, float(det_scores[k]), f, p, crop)
             for k, t, s, f, p, crop in zip(keep, texts, scores, feats, probs, crops)
         ]
-        return self._read_arcs(rgb, regions) if self.params.arc_regions else regions
+        return self._read_arcs(rgb, regions, prob) if self.params.arc_regions else regions
 
-    def _read_arcs(self, rgb: np.ndarray, regions: list[TextRegion]) -> list[TextRegion]:
-        """Weak squat regions and chains of fragments read again along arcs (``arc_regions``; curved.py).
+    def _read_arcs(self, rgb: np.ndarray, regions: list[TextRegion], prob: np.ndarray | None) -> list[TextRegion]:
+        """Curved boxes and chains of fragments read again straightened (``arc_regions``; curved.py).
 
-        A region keeps its reading unless an arc reads at least one more confident character; a chain becomes
-        one region when its best reading has at least 0.8 of its fragments' confident characters together
-        (fragments overlap, so their sum counts some characters twice)."""
+        A box is tried when its text kernel (the detector's probability map inside it) bends like an arc; a
+        chain when its fragments turn, or, straight, read as one line. A box keeps its reading unless the arc
+        reads at least one more confident character; a chain becomes one region when its reading has at least
+        0.8 of its fragments' confident characters together (fragments overlap: their sum counts some twice)."""
         p = self.params
         chains = []
         if p.arc_join_gap > 0 and len(regions) > 1:
             quads = np.stack([r.quad for r in regions]).astype(np.float32)
             chains = [c for c in chain_fragments(quads, p.arc_join_gap) if len(c) > 1]
         chained = {i for c in chains for i in c}
-        tries = [(upright_quad(np.concatenate([regions[i].quad for i in c])), c) for c in chains]
-        for i, r in enumerate(regions):
-            h, w = r.crop.shape[:2]
-            if (
-                i not in chained
-                and r.score < p.arc_max_score
-                and h >= p.arc_min_height_px
-                and w <= p.arc_max_aspect * h
-            ):
-                tries.append((r.quad, [i]))
+        tries = [(upright_quad(np.concatenate([regions[i].quad for i in c])), c, chain_bend(quads[c])) for c in chains]
+        if prob is not None:
+            kernel = cv2.resize(prob, (rgb.shape[1], rgb.shape[0])) > self.params.det_thresh
+            for i, r in enumerate(regions):
+                h, w = r.crop.shape[:2]
+                if i in chained or r.score >= p.arc_max_score or h < p.arc_min_height_px or w > p.arc_max_aspect * h:
+                    continue
+                bend = kernel_bend(_rectify(kernel.astype(np.uint8), r.quad))
+                if bend != 0:
+                    tries.append((r.quad, [i], bend))
         tries.sort(key=lambda t: -cv2.contourArea(t[0].astype(np.float32)))
         replaced: dict[int, TextRegion | None] = {}
-        for quad, members in tries[: p.arc_regions]:
+        for quad, members, bend in tries[: p.arc_regions]:
             whole = len(members) > 1
             crop = _rectify(rgb, quad) if whole else regions[members[0]].crop
-            if crop is None:
+            if crop is None or crop.shape[1] < crop.shape[0]:
                 continue
-            text, score, feature, char_probs, best_crop = self._best_arc(crop, straight=whole)
+            text, score, feature, char_probs, best_crop = self._best_arc(crop, bend)
             before = sum(confident_chars(regions[i].text, regions[i].score) for i in members)
             if confident_chars(text, score) < (0.8 * before if whole else before + 1.0):
                 continue
@@ -262,24 +263,19 @@ class PPOCRSpotter(Spotter):
         out = [replaced.get(i, r) for i, r in enumerate(regions)]
         return [r for r in out if r is not None]
 
-    def _best_arc(self, crop: np.ndarray, straight: bool):
-        """The most confident reading of ``crop`` straightened along the arcs of ARC_SAGITTAS, both ways up
-        (and as it is, when ``straight``), then halfway to the neighbouring sagittas of the best one."""
-        tried = [(s, up) for up in (True, False) for s in ARC_SAGITTAS]
-        crops = [arc_unwarp(crop, s, up) for s, up in tried]
-        if straight:
-            tried.append((0.0, True))
-            crops.append(crop)
+    def _best_arc(self, crop: np.ndarray, bend: int):
+        """The most confident reading of ``crop``: as it is when ``bend`` is 0, else straightened along the arcs
+        of ARC_SAGITTAS bent that way (1: the ends low), then halfway to the neighbours of the best one."""
+        if bend == 0:
+            return tuple(x[0] for x in self.recognize([crop])) + (crop,)
+        up = bend > 0
+        crops = [arc_unwarp(crop, s, up) for s in ARC_SAGITTAS]
         readings = list(zip(*self.recognize(crops), crops))
-        best = max(range(len(readings)), key=lambda k: confident_chars(*readings[k][:2]))
-        sagitta, up = tried[best]
-        if sagitta > 0:
-            k = ARC_SAGITTAS.index(sagitta)
-            finer = [(ARC_SAGITTAS[k] + ARC_SAGITTAS[j]) / 2 for j in (k - 1, k + 1) if 0 <= j < len(ARC_SAGITTAS)]
-            more = [arc_unwarp(crop, s, up) for s in finer]
-            readings += list(zip(*self.recognize(more), more))
-            best = max(range(len(readings)), key=lambda k: confident_chars(*readings[k][:2]))
-        return readings[best]
+        k = max(range(len(readings)), key=lambda n: confident_chars(*readings[n][:2]))
+        finer = [(ARC_SAGITTAS[k] + ARC_SAGITTAS[j]) / 2 for j in (k - 1, k + 1) if 0 <= j < len(ARC_SAGITTAS)]
+        more = [arc_unwarp(crop, s, up) for s in finer]
+        readings += list(zip(*self.recognize(more), more))
+        return max(readings, key=lambda r: confident_chars(*r[:2]))
 
     def recognize(self, crops: list[np.ndarray]):
         """Strings, confidences, features and character posteriors of rectified text crops."""

@@ -25,6 +25,11 @@ import numpy as np
 # height. An arc of 120 degrees over a crop holding it has about 0.6; 0.35 and 0.8 bracket flatter or
 # taller ones. A first round tries these, a second one halfway to their neighbours around the best.
 ARC_SAGITTAS = (0.35, 0.6, 0.8)
+# A box bends when its text kernel's centre line drops this many kernel thicknesses from its middle to its
+# ends (straight text: about 0; names set on an arc over a squat box: 0.6-1.4); a chain when its fragments
+# turn by this many degrees from first to last.
+KERNEL_BEND = 0.5
+CHAIN_TURN_DEG = 15.0
 
 
 @dataclass(frozen=True)
@@ -129,6 +134,34 @@ def arc_unwarp(crop: np.ndarray, sagitta: float, arched_up: bool = True, samples
     map_x = (px[None, :] + rows[:, None] * nx[None, :]).astype(np.float32)
     map_y = (py[None, :] + rows[:, None] * ny[None, :]).astype(np.float32)
     return cv2.remap(crop, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+
+
+def kernel_bend(kernel: np.ndarray) -> int:
+    """Whether a box's text kernel (the detector's binarised probability map, rectified like the box) bends
+    like an arc: 1 with its ends low (text over a circle), -1 with its ends high, 0 straight or too sparse.
+
+    The centre of each column holding kernel is fitted as a + b u + c u^2 (u from -1 to 1 across the box; b
+    absorbs a slant); it bends when |c| reaches KERNEL_BEND times the kernel's median column thickness."""
+    if kernel is None or kernel.ndim != 2 or kernel.shape[1] < 3:
+        return 0
+    w = kernel.shape[1]
+    columns = np.flatnonzero(kernel.any(axis=0))
+    if len(columns) < max(3, w // 2):
+        return 0
+    rows = [np.flatnonzero(kernel[:, c]) for c in columns]
+    centre = np.array([(r[0] + r[-1]) / 2 for r in rows])
+    thickness = float(np.median([r[-1] - r[0] + 1 for r in rows]))
+    u = 2.0 * columns / (w - 1.0) - 1.0
+    (_, _, c), *_ = np.linalg.lstsq(np.stack([np.ones_like(u), u, u**2], axis=1), centre, rcond=None)
+    return int(np.sign(c)) if abs(c) >= KERNEL_BEND * thickness else 0
+
+
+def chain_bend(quads: np.ndarray) -> int:
+    """Whether a chain of boxes (in reading order) turns like an arc: 1 turning down (the ends low), -1 up,
+    0 straight (under CHAIN_TURN_DEG from its first box to its last)."""
+    first, last = _box(quads[0]).direction, _box(quads[-1]).direction
+    turn = np.degrees(np.arctan2(first[0] * last[1] - first[1] * last[0], float(first @ last)))
+    return int(np.sign(turn)) if abs(turn) >= CHAIN_TURN_DEG else 0
 
 
 def confident_chars(text: str, score: float) -> float:
