@@ -58,7 +58,9 @@ class PPOCRSpotter(Spotter):
     ``limit_type=max`` (no upscaling of small frames: several times faster);
     ``det_precision: int8`` runs a statically quantised detector (``int8.py``),
     about 3x faster on a CPU with the same recognitions on the simulated frames
-    of the README.
+    of the README. ``zoom_regions`` detects again where the first pass left
+    text-like areas without a box; ``arc_regions`` reads arched text along its
+    arc (``curved.py``). Both are beyond the paper.
     """
 
     name: ClassVar[str] = "ppocr"
@@ -98,15 +100,15 @@ class PPOCRSpotter(Spotter):
             0,
             ge=0,
             le=16,
-            description="curved text (beyond the paper; curved.py): up to this many weak squat regions and chains "
-            "of fragments a frame, largest first, are read again straightened along arcs, and the reading with the "
-            "most confident characters is kept (arched shop names; 0: off)",
+            description="curved text (beyond the paper; curved.py): up to this many boxes a frame whose text bends, "
+            "and chains of boxes that continue one another, largest first, are read again straightened along arcs; "
+            "the reading with the most confident characters is kept (arched shop names; 0: off)",
         )
-        arc_max_score: float = Field(0.95, gt=0, le=1, description="regions read at this mean confidence are kept")
+        arc_max_score: float = Field(0.95, gt=0, le=1, description="boxes read at this mean confidence are kept")
         arc_max_aspect: float = Field(
-            4.0, gt=1, le=50, description="a region longer than this many heights is a straight line: not tried"
+            4.0, gt=1, le=50, description="a box longer than this many heights holds a straight line: not tried"
         )
-        arc_min_height_px: float = Field(16.0, ge=1, le=1000, description="smaller regions are not tried")
+        arc_min_height_px: float = Field(16.0, ge=1, le=1000, description="boxes thinner than this are not tried")
         arc_join_gap: float = Field(
             1.5,
             ge=0,
@@ -231,21 +233,20 @@ class PPOCRSpotter(Spotter):
         reads at least one more confident character; a chain becomes one region when its reading has at least
         0.8 of its fragments' confident characters together (fragments overlap: their sum counts some twice)."""
         p = self.params
-        chains = []
-        if p.arc_join_gap > 0 and len(regions) > 1:
-            quads = np.stack([r.quad for r in regions]).astype(np.float32)
-            chains = [c for c in chain_fragments(quads, p.arc_join_gap) if len(c) > 1]
+        quads = np.stack([r.quad for r in regions]).astype(np.float32)
+        chains = [c for c in chain_fragments(quads, p.arc_join_gap) if len(c) > 1] if p.arc_join_gap > 0 else []
+        tries = [(upright_quad(quads[c].reshape(-1, 2)), c, chain_bend(quads[c])) for c in chains]
         chained = {i for c in chains for i in c}
-        tries = [(upright_quad(np.concatenate([regions[i].quad for i in c])), c, chain_bend(quads[c])) for c in chains]
-        if prob is not None:
-            kernel = cv2.resize(prob, (rgb.shape[1], rgb.shape[0])) > self.params.det_thresh
-            for i, r in enumerate(regions):
-                h, w = r.crop.shape[:2]
-                if i in chained or r.score >= p.arc_max_score or h < p.arc_min_height_px or w > p.arc_max_aspect * h:
-                    continue
-                bend = kernel_bend(_rectify(kernel.astype(np.uint8), r.quad))
-                if bend != 0:
-                    tries.append((r.quad, [i], bend))
+        kernel = None
+        for i, r in enumerate(regions):
+            h, w = r.crop.shape[:2]
+            if i in chained or r.score >= p.arc_max_score or h < p.arc_min_height_px or w > p.arc_max_aspect * h:
+                continue
+            if kernel is None and prob is not None:
+                kernel = (cv2.resize(prob, (rgb.shape[1], rgb.shape[0])) > p.det_thresh).astype(np.uint8)
+            bend = kernel_bend(_rectify(kernel, r.quad)) if kernel is not None else 0
+            if bend != 0:
+                tries.append((r.quad, [i], bend))
         tries.sort(key=lambda t: -cv2.contourArea(t[0].astype(np.float32)))
         replaced: dict[int, TextRegion | None] = {}
         for quad, members, bend in tries[: p.arc_regions]:
