@@ -75,6 +75,11 @@ class PPOCRSpotter(Spotter):
         det_limit_type: str = Field("max", pattern="^(max|min)$")
         det_thresh: float = Field(0.3, ge=0, le=1, description="DB binarisation threshold")
         det_box_thresh: float = Field(0.5, ge=0, le=1, description="DB box score threshold")
+        det_score_mode: Literal["fast", "slow"] = Field(
+            "fast",
+            description="DB box score: the mean probability over the box's bounding rectangle (fast) or inside "
+            "the text's contour (slow: keeps arched text, whose rectangle is mostly empty; use with arc_regions)",
+        )
         unclip_ratio: float = Field(1.6, gt=0, le=10)
         min_height_px: float = Field(8.0, ge=1, le=200, description="regions thinner than this are ignored")
         max_regions: int = Field(48, ge=1, le=1000, description="largest regions kept per frame")
@@ -129,7 +134,7 @@ class PPOCRSpotter(Spotter):
             max_candidates=1000,
             unclip_ratio=p.unclip_ratio,
             use_dilation=True,
-            score_mode="fast",
+            score_mode=p.det_score_mode,
         )
         self._det_model = self._detector_model()
         self._det, self._rec, self._chars = _sessions(p.threads, self._det_model)

@@ -64,8 +64,8 @@ DEFAULT_METHODS: dict[str, dict[str, Any]] = {
         "generator": {"name": "synth"},
         "recognizer": _CALIBRATED,
     },
-    "the same + arcs read straightened": {
-        "spotter": {"name": "ppocr", "params": {"zoom_regions": 3, "arc_regions": 3}},
+    "the same + arched text read along its arc": {
+        "spotter": {"name": "ppocr", "params": {"zoom_regions": 3, "arc_regions": 3, "det_score_mode": "slow"}},
         "generator": {"name": "synth"},
         "recognizer": _CALIBRATED,
     },
