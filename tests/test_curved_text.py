@@ -165,3 +165,28 @@ def test_chain_bend_follows_the_turn_of_its_fragments():
     assert chain_bend(mirrored[order]) == -1
     straight = np.stack([_rotated_box(100 + 110 * k, 100 + 5 * k, 100, 30, 2.6) for k in range(3)])
     assert chain_bend(straight) == 0
+
+
+def _large_arched_sign(name: str, seed: int) -> np.ndarray:
+    """An arched sign across most of a frame, as from 3 m: its box's rectangle is mostly the arc's empty middle."""
+    from sigframe_plugins.environments.sim_mall.signs import render_sign, sample_style
+
+    rng = np.random.default_rng(seed)
+    img = render_sign(name, replace(sample_style(rng, name), layout="arched", material="painted"), rng)
+    scale = 540 / img.shape[1]
+    small = cv2.resize(img, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)[:460]
+    frame = np.full((480, 640, 3), 90, np.uint8)
+    frame[20 : 20 + small.shape[0], 50 : 50 + small.shape[1]] = small
+    return frame
+
+
+def test_a_large_arched_name_keeps_its_box_when_the_detector_scores_inside_the_text():
+    """DB's fast box score averages the probability over the box's bounding rectangle: for a large arc that is
+    mostly empty, so the box is dropped; scored inside the text's contour (det_score_mode slow) it is kept, and
+    read along its arc."""
+    fast = REG.build("spotter", "ppocr", zoom_regions=3, arc_regions=3)
+    slow = REG.build("spotter", "ppocr", zoom_regions=3, arc_regions=3, det_score_mode="slow")
+    for name, seed in (("Go Sport Grenoble Grand-place", 0), ("Go Sport Grenoble Grand-place", 2)):
+        frame = _large_arched_sign(name, seed)
+        assert _best_similarity(fast.spot(frame), name) < 0.5
+        assert _best_similarity(slow.spot(frame), name) >= 0.85
