@@ -72,14 +72,14 @@ def main() -> None:
     generator = c[Kind.GENERATOR].build() if Kind.GENERATOR in c else None
     out = {"config": args.config, "views": len(views)}
     spotter_spec = c[Kind.SPOTTER]
-    plain = {"zoom_regions": 0, "arc_regions": 0}
+    plain = {"zoom_regions": 0, "arc_regions": 0, "det_score_mode": "fast"}
     variants = {"fp32": {**plain, "det_precision": "fp32"}, "int8": {**plain, "det_precision": "int8"}}
     if args.zoom:
         variants[f"int8+zoom{args.zoom}"] = {**plain, "det_precision": "int8", "zoom_regions": args.zoom}
     if args.arcs:
         zoom = {**plain, "det_precision": "fp32", "zoom_regions": args.zoom}
         variants[f"fp32+zoom{args.zoom}"] = zoom
-        variants[f"fp32+zoom{args.zoom}+arcs{args.arcs}"] = {**zoom, "arc_regions": args.arcs}
+        variants[f"fp32+zoom{args.zoom}+arcs{args.arcs}"] = {**zoom, "arc_regions": args.arcs, "det_score_mode": "slow"}
     if args.only:
         unknown = set(args.only.split(",")) - set(variants)
         if unknown:

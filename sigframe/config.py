@@ -189,6 +189,16 @@ class ControlSection(BaseModel):
     recovery_omega: float = Field(
         0.6, gt=0, le=10, description="turn rate (rad/s) in place, to see more, when there is no goal or path"
     )
+    backoff_after_bumps: int | None = Field(
+        None,
+        ge=1,
+        le=1000,
+        description="bumped steps in a row, whatever the goal, after which the robot backs straight up for "
+        "backoff_s: a robot touching the wall it faces is blocked for every path the follower drives forward "
+        "along (None: never)",
+    )
+    backoff_s: float = Field(2.0, gt=0, le=60, description="how long a backing-up lasts (simulated seconds)")
+    backoff_speed: float = Field(0.2, gt=0, le=5, description="backing-up speed (m/s)")
     stuck_min_s: float = Field(
         120.0,
         ge=0,

@@ -1248,6 +1248,34 @@ def test_a_corridor_blocked_for_a_while_by_a_pedestrian_does_not_end_the_episode
     assert "stuck" in reasons and reasons.index("stuck") * 2.0 + 10.0 >= 10.0 + 120.0
 
 
+def test_a_robot_wedged_against_the_wall_it_faces_backs_up_instead_of_cycling_through_goals():
+    """Grand'Place k9 (ours-open-world-arcs, start 0, seed 0): the robot drove into a corner at 651 s, touching
+    the wall it faced; each goal after was bumped into and set aside, and it never moved again in 1150 s.
+    With control.backoff_after_bumps it backs straight up after that many bumped steps, whatever the goal."""
+    from sigframe.types import PathCommand, VelocityCommand
+
+    grid, pose = _passage_grid(1.8), Pose2D(2.0, 1.0, 0.0)
+
+    def backing(command):
+        return isinstance(command, VelocityCommand) and command.v < 0
+
+    stays, driven = _keeper(), []
+    for t in np.arange(10.0, 40.0, 1.0):
+        stays.update(grid, pose, t, True, [], None)
+        driven.append(stays.command(pose))
+    assert stays.backoffs == 0 and not any(map(backing, driven))  # only ever forward along paths, or turning
+    assert sum(isinstance(c, PathCommand) for c in driven) >= 5  # sent forward at the wall again and again
+    keeper = _keeper(backoff_after_bumps=6, backoff_s=2.0, backoff_speed=0.2)
+    commands = []
+    for t in np.arange(10.0, 17.0, 1.0):  # bumped at every step: two goals set aside, and the sixth bump
+        keeper.update(grid, pose, t, True, [], None)
+        commands.append(keeper.command(pose))
+    assert keeper.backoffs == 1 and not any(map(backing, commands[:5]))
+    assert commands[5] == VelocityCommand(-0.2, 0.0) and commands[6] == VelocityCommand(-0.2, 0.0)
+    keeper.update(grid, pose, 18.0, False, [], None)  # 2 s later, moved: following paths again
+    assert isinstance(keeper.command(pose), PathCommand) and keeper.backoffs == 1
+
+
 def test_explored_waits_one_replanning_for_the_viewpoints_offered_once_no_frontier_is_left():
     grid = OccupancyGrid.empty((0, 0, 10, 10), 0.1)  # a closed room: nothing left to explore
     grid.log_odds[:] = -2.0

@@ -504,6 +504,7 @@ class SignageAgent:
             "landmarks_retired": [{"t": t, "name": name} for t, name in self.retired],
             "replan_ms_median": _median(self.goals.replan_ms),
             "tight_path_attempts": self.goals.tight_paths,
+            "backoffs": self.goals.backoffs,
             "perception_ms_median": _median(self.perception_ms),
             "alignment": None
             if T is None

@@ -61,6 +61,10 @@ class GoalKeeper:
     _failures: int = 0
     _failing_since: float = 0.0
     _bumps: int = 0
+    _bumped_in_a_row: int = 0  # across goals (control.backoff_after_bumps)
+    _backoff_until: float = -1e9
+    backoffs: int = 0  # times the robot backed up, wedged
+    _t: float = 0.0
     _goal_started: float = 0.0
     _goal_d0: float = 0.0
     frontiers_detected: int = -1  # at the last replanning, set-aside ones included (-1: none yet)
@@ -87,7 +91,9 @@ class GoalKeeper:
 
         ``subgoal_std`` (m): how uncertain the aligned venue map's g is, for planners that weigh it."""
         self.replanned = False
+        self._t = t
         reached = self._reached_now = self._reached(pose)
+        self._back_off_if_wedged(bumped, t)
         self._count_bumps(bumped, reached, t)
         if reached and self.goal.kind == "viewpoint" and self.goal.ref is not None:
             if self._turning_to_face(pose, t):
@@ -124,7 +130,10 @@ class GoalKeeper:
         return "stuck" if self._failures >= self.run.stuck_limit and failing_for >= self.control.stuck_min_s else None
 
     def command(self, pose: Pose2D) -> VelocityCommand | PathCommand:
-        """Follow the path; at a reached viewpoint turn to face its sign; without a path turn in place to see more."""
+        """Follow the path; at a reached viewpoint turn to face its sign; without a path turn in place to see more;
+        wedged, back up."""
+        if self._t < self._backoff_until:
+            return VelocityCommand(-self.control.backoff_speed, 0.0)
         if self.path is None or self.goal is None:
             return VelocityCommand(0.0, self.control.recovery_omega)
         if self._reached_now and self.goal.yaw is not None:
@@ -150,6 +159,16 @@ class GoalKeeper:
         err = abs((yaw - pose.yaw + math.pi) % (2 * math.pi) - math.pi)
         one_turn = 2 * math.pi / self.robot.omega_max + 2 * self.run.step_s
         return err > math.radians(self.control.face_tolerance_deg) and t - self._reached_at[1] <= one_turn
+
+    def _back_off_if_wedged(self, bumped: bool, t: float) -> None:
+        """After control.backoff_after_bumps bumped steps in a row (goals set aside by bumps one after another),
+        back up for control.backoff_s: the path follower only drives forward, so a robot touching the wall it
+        faces stays blocked whichever goal it gets."""
+        limit = self.control.backoff_after_bumps
+        self._bumped_in_a_row = self._bumped_in_a_row + 1 if bumped else 0
+        if limit is not None and self._bumped_in_a_row >= limit:
+            self._backoff_until, self._bumped_in_a_row = t + self.control.backoff_s, 0
+            self.backoffs += 1
 
     def _count_bumps(self, bumped: bool, reached: bool, t: float) -> None:
         if not (bumped and self.goal is not None and not reached):
