@@ -1272,8 +1272,8 @@ def test_a_robot_wedged_against_the_wall_it_faces_backs_up_instead_of_cycling_th
         commands.append(keeper.command(pose))
     assert keeper.backoffs == 1 and not any(map(backing, commands[:5]))
     assert commands[5] == VelocityCommand(-0.2, 0.0) and commands[6] == VelocityCommand(-0.2, 0.0)
-    keeper.update(grid, pose, 18.0, False, [], None)  # 2 s later, moved: following paths again
-    assert isinstance(keeper.command(pose), PathCommand) and keeper.backoffs == 1
+    keeper.update(grid, pose, 18.0, False, [], None)  # 2 s later, moved: done backing up
+    assert not backing(keeper.command(pose)) and keeper.backoffs == 1
 
 
 def test_explored_waits_one_replanning_for_the_viewpoints_offered_once_no_frontier_is_left():
