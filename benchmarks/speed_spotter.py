@@ -81,10 +81,10 @@ def main() -> None:
         variants[f"fp32+zoom{args.zoom}"] = zoom
         variants[f"fp32+zoom{args.zoom}+arcs{args.arcs}"] = {**zoom, "arc_regions": args.arcs, "det_score_mode": "slow"}
     if args.only:
-        unknown = set(args.only.split(",")) - set(variants)
-        if unknown:
-            ap.error(f"--only: no variant {', '.join(sorted(unknown))}; there are {', '.join(variants)}")
-        variants = {k: v for k, v in variants.items() if k in args.only.split(",")}
+        wanted = set(args.only.split(","))
+        if wanted - set(variants):
+            ap.error(f"--only: no variant {', '.join(sorted(wanted - set(variants)))}; there are {', '.join(variants)}")
+        variants = {k: v for k, v in variants.items() if k in wanted}
     for precision, update in variants.items():
         spotter = spotter_spec.info.cls(spotter_spec.params.model_copy(update=update))
         recognizer = c[Kind.RECOGNIZER].build()

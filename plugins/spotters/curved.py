@@ -6,12 +6,15 @@ the whole arc, whose upright crop the recogniser misreads, or as fragments along
 the arc, each read as a piece of the name. Here:
 
 - :func:`chain_fragments` links boxes end to end (similar height and direction,
-  a gap under a text height) into the lines they came from;
+  a gap of at most 1.5 text heights) into the lines they came from;
+- :func:`kernel_bend` and :func:`chain_bend` tell whether a box's text, or a
+  chain, bends like an arc (straight text is never tried);
 - :func:`arc_unwarp` straightens a crop along a parabolic centre line (the
   shape an arc of up to about 120 degrees takes), sampling along its normals so
   the glyphs the arc turned stand upright again;
-- the spotter tries a few arcs on a weak squat box or a chain's union and keeps
-  the reading with the most confident characters.
+- the spotter tries a few arcs on a bending box or a chain's union and keeps
+  the reading with the most confident characters. An arched name the detector
+  drops altogether (its rectangle mostly empty) needs ``det_score_mode: slow``.
 """
 
 from __future__ import annotations
