@@ -1051,6 +1051,31 @@ def test_the_geodesic_direction_leads_around_a_dead_end_toward_g():
     assert -1.0 <= coarse(np.array(north.xy)) <= 1.0
 
 
+def test_the_navigation_cost_along_the_map_puts_a_frontier_behind_a_wall_far():
+    grid = _dead_end_grid()
+    pose = Pose2D(20.0, 15.0, 0.0)  # in the east corridor, 4 m short of its dead end
+    behind = Frontier((26.5, 15.0), 28.3)  # 6.5 m away as the crow flies, beyond the dead end's wall
+    around = Frontier((5.0, 21.5), 28.3)  # 16 m away, the corridor north, open all the way
+    straight = REG.build("planner", "signage-aware")
+    along = REG.build("planner", "signage-aware", navigation_cost="map")
+    # the straight line puts the walled frontier within mu_radius: its hysteresis gain wins it the robot
+    assert straight.select_under_uncertainty(pose, [behind, around], [], None, None).xy == behind.xy
+    assert along.select_under_uncertainty(pose, [behind, around], [], None, None).xy == behind.xy  # no map yet
+    along.observe_map(grid)
+    assert along.select_under_uncertainty(pose, [behind, around], [], None, None).xy == around.xy
+    p = np.array([pose.x, pose.y])
+    d = along._map_distances(p, None)
+    assert 17.0 < d.from_robot(np.array(around.xy)) < 21.5  # west to the corridor's opening, then north
+    assert d.from_robot(np.array(behind.xy)) > 40.0  # the long way round the dead end (or through its wall)
+    assert d.from_robot(np.array([21.0, 15.0])) == pytest.approx(1.0, abs=0.5)  # never less than the line
+    # a viewpoint behind the wall is as far: U_v = beta s_v - eta d along the map
+    v = Viewpoint(Pose2D(26.5, 15.0, 0.0), 0.8, 3)
+    extra = d.from_robot(np.array(behind.xy)) - 6.5
+    assert along.viewpoint_utility(p, v, d) == pytest.approx(straight.viewpoint_utility(p, v) - 0.1 * extra)
+    with pytest.raises(ValueError, match="without a subgoal"):
+        d(np.array(around.xy))
+
+
 def test_a_planner_written_against_select_alone_keeps_working():
     from typing import ClassVar
 

@@ -57,7 +57,9 @@ class SignageAwarePlanner(_DistanceCostPlanner):
     information gain G. With ``subgoal_uncertainty``, h is blended with G by
     how well the alignment pins g down; with ``direction: geodesic``, h is
     measured along the map as known (:mod:`.geodesic`). U_v = beta s_v - eta d(p, v) for
-    viewpoints. The candidate of highest utility U (Eq. 5) is the next best pose.
+    viewpoints. With ``navigation_cost: map``, d (and mu's radius test) is the way
+    along the map as known, not the straight line. The candidate of highest
+    utility U (Eq. 5) is the next best pose.
     """
 
     name: ClassVar[str] = "signage-aware"
@@ -90,8 +92,20 @@ class SignageAwarePlanner(_DistanceCostPlanner):
             "along the map as known, unknown space counted free (beyond the paper: a corridor toward g that "
             "ends at a wall no longer leads there)",
         )
+        navigation_cost: Literal["straight", "map"] = Field(
+            "straight",
+            description="how Eqs. 3-4's navigation cost d(p, f) and the hysteresis radius are measured: "
+            "'straight', the straight line (the paper, after Umari's RRT exploration); 'map', the way along the "
+            "map as known, unknown space counted free and a mapped wall crossed as geodesic_wall_m (beyond the "
+            "paper: a frontier behind a wall is not near, and its hysteresis gain does not pull the robot round "
+            "the block to it)",
+        )
         geodesic_cell_m: float = Field(
-            1.0, gt=0, le=5, description="cell of the coarse grid the geodesic direction is measured on (m)"
+            1.0,
+            gt=0,
+            le=5,
+            description="cell of the coarse grid the geodesic direction and the map's navigation cost are "
+            "measured on (m)",
         )
         geodesic_wall_m: float = Field(
             50.0,
@@ -125,8 +139,10 @@ class SignageAwarePlanner(_DistanceCostPlanner):
         subgoal: np.ndarray | None,
         subgoal_std: float | None = None,
         toward_subgoal: GeodesicProgress | None = None,
+        along_map: GeodesicProgress | None = None,
     ) -> float:
-        """Eq. 3 for one frontier; ``toward_subgoal`` measures h along the map (``direction: geodesic``)."""
+        """Eq. 3 for one frontier; ``toward_subgoal`` measures h along the map (``direction: geodesic``),
+        ``along_map`` the navigation cost (``navigation_cost: map``)."""
         q = self.params
         fx = np.asarray(f.xy)
         w = self.direction_weight(p, subgoal, subgoal_std)
@@ -134,13 +150,14 @@ class SignageAwarePlanner(_DistanceCostPlanner):
         if w > 0:
             h = toward_subgoal(fx) if toward_subgoal is not None else directional_heuristic(p, fx, subgoal)
             drive += w * h
-        return q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * drive - q.eta * float(np.linalg.norm(p - fx))
+        d = _distance(p, fx, along_map)
+        return q.lambda_ * (q.mu_gain if d <= q.mu_radius else 1.0) * drive - q.eta * d
 
-    def viewpoint_utility(self, p: np.ndarray, v: Viewpoint) -> float:
+    def viewpoint_utility(self, p: np.ndarray, v: Viewpoint, along_map: GeodesicProgress | None = None) -> float:
         q = self.params
-        vx = np.array([v.pose.x, v.pose.y])
-        gain = hysteresis(p, vx, q.mu_gain, q.mu_radius) if q.viewpoint_hysteresis else 1.0
-        return q.beta * gain * v.score - q.eta * float(np.linalg.norm(vx - p))
+        d = _distance(p, np.array([v.pose.x, v.pose.y]), along_map)
+        gain = q.mu_gain if q.viewpoint_hysteresis and d <= q.mu_radius else 1.0
+        return q.beta * gain * v.score - q.eta * d
 
     def select(self, pose, frontiers, viewpoints, subgoal_xy):
         return self.select_under_uncertainty(pose, frontiers, viewpoints, subgoal_xy, None)
@@ -148,13 +165,14 @@ class SignageAwarePlanner(_DistanceCostPlanner):
     def select_under_uncertainty(self, pose, frontiers, viewpoints, subgoal_xy, subgoal_std_m):
         p = np.array([pose.x, pose.y])
         toward = self._geodesic_progress(p, subgoal_xy) if frontiers else None
+        along = self._map_distances(p, toward) if frontiers or viewpoints else None
         best: Goal | None = None
         for f in frontiers:
-            u = self.frontier_utility(p, f, subgoal_xy, subgoal_std_m, toward)
+            u = self.frontier_utility(p, f, subgoal_xy, subgoal_std_m, toward, along)
             if best is None or u > best.utility:
                 best = Goal(f.xy, None, "frontier", u)
         for v in viewpoints:
-            u = self.viewpoint_utility(p, v)
+            u = self.viewpoint_utility(p, v, along)
             if best is None or u > best.utility:
                 best = Goal((v.pose.x, v.pose.y), v.pose.yaw, "viewpoint", u, v.instance_id)
         return best
@@ -165,6 +183,20 @@ class SignageAwarePlanner(_DistanceCostPlanner):
         if self.params.direction != "geodesic" or subgoal is None or self._grid is None:
             return None
         return GeodesicProgress(self._grid, p, subgoal, self.params.geodesic_cell_m, self.params.geodesic_wall_m)
+
+    def _map_distances(self, p: np.ndarray, toward: GeodesicProgress | None) -> GeodesicProgress | None:
+        """The field D_p of this replanning for ``navigation_cost: map`` (the geodesic direction's, when it has
+        one), or None for straight-line costs."""
+        if self.params.navigation_cost != "map" or self._grid is None:
+            return None
+        if toward is not None:
+            return toward
+        return GeodesicProgress(self._grid, p, None, self.params.geodesic_cell_m, self.params.geodesic_wall_m)
+
+
+def _distance(p: np.ndarray, x: np.ndarray, along_map: GeodesicProgress | None) -> float:
+    """d(p, x): along the map when a field is given, else the straight line."""
+    return along_map.from_robot(x) if along_map is not None else float(np.linalg.norm(p - x))
 
 
 class RrtExplorationPlanner(_DistanceCostPlanner):

@@ -18,6 +18,10 @@ robot,
 straight away from it. Both fields come from one Dijkstra-like wavefront each
 (scikit-image's minimum-cost-path), on a coarse copy of the grid in which a
 cell is a wall when any of its fine cells is occupied.
+
+D_p alone is also the navigation cost along the map (``navigation_cost: map``):
+a frontier a few metres away as the crow flies but behind a wall is as far as
+the way around it.
 """
 
 from __future__ import annotations
@@ -31,19 +35,20 @@ from sigframe.mapping import OccupancyGrid
 
 
 class GeodesicProgress:
-    """h_geo(f) for one replanning: the map, the robot p and the subgoal g, read once."""
+    """h_geo(f) and D_p for one replanning: the map, the robot p and the subgoal g (None: D_p only), read once."""
 
     def __init__(
         self,
         grid: OccupancyGrid,
         p: np.ndarray,
-        g: np.ndarray,
+        g: np.ndarray | None,
         cell_m: float = 1.0,
         wall_m: float = 50.0,
         margin_m: float = 10.0,
         max_cells: int = 250_000,
     ) -> None:
-        self.p, self.g = np.asarray(p, float)[:2], np.asarray(g, float)[:2]
+        self.p = np.asarray(p, float)[:2]
+        self.g = None if g is None else np.asarray(g, float)[:2]
         box = self._window(grid, margin_m)
         area = (box[2] - box[0]) * (box[3] - box[1])
         cell_m = max(cell_m, math.sqrt(area / max_cells))  # a venue of kilometres: coarser, not slower
@@ -53,16 +58,25 @@ class GeodesicProgress:
         # MCP charges a step the mean of its two cells' costs: crossing a one-cell wall costs about wall_m
         costs = np.where(blocked, max(1.0, wall_m / self.cell_m), 1.0)
         self.shape, self._blocked = blocked.shape, blocked
-        self.to_g = _wavefront(costs, self._cell(self.g)) * self.cell_m
         self.to_p = _wavefront(costs, self._cell(self.p)) * self.cell_m
-        self.d_g_at_p = self._value(self.to_g, self.p)
+        if self.g is not None:
+            self.to_g = _wavefront(costs, self._cell(self.g)) * self.cell_m
+            self.d_g_at_p = self._value(self.to_g, self.p)
 
     def __call__(self, f: np.ndarray) -> float:
         """h_geo(f); 0 (neither toward g nor away) for a frontier in the robot's own cell."""
+        if self.g is None:
+            raise ValueError("GeodesicProgress was built without a subgoal g: it measures D_p only (from_robot)")
         to_f = self._value(self.to_p, f)
         if to_f < 1e-9:
             return 0.0
         return float(np.clip((self.d_g_at_p - self._value(self.to_g, f)) / to_f, -1.0, 1.0))
+
+    def from_robot(self, xy: np.ndarray) -> float:
+        """D_p(xy): the way from the robot to ``xy`` along the map as known (m), never less than the straight
+        line (the coarse cells can make it shorter by up to a cell's diagonal)."""
+        xy = np.asarray(xy, float)[:2]
+        return max(self._value(self.to_p, xy), float(np.linalg.norm(xy - self.p)))
 
     # ------------------------------------------------------------ the coarse grid
 
@@ -73,8 +87,9 @@ class GeodesicProgress:
         y0 = grid.origin[1] + rs.start * grid.resolution
         x1 = grid.origin[0] + cs.stop * grid.resolution
         y1 = grid.origin[1] + rs.stop * grid.resolution
-        xs = [x0, x1, self.p[0], self.g[0]] if cs.stop > cs.start else [self.p[0], self.g[0]]
-        ys = [y0, y1, self.p[1], self.g[1]] if rs.stop > rs.start else [self.p[1], self.g[1]]
+        points = [self.p] if self.g is None else [self.p, self.g]
+        xs = [q[0] for q in points] + ([x0, x1] if cs.stop > cs.start else [])
+        ys = [q[1] for q in points] + ([y0, y1] if rs.stop > rs.start else [])
         return min(xs) - margin_m, min(ys) - margin_m, max(xs) + margin_m, max(ys) + margin_m
 
     def _cell(self, xy: np.ndarray) -> tuple[int, int]:
