@@ -302,7 +302,10 @@ class ComponentRegistry:
         try:
             validated = info.cls.Params.model_validate(params)
         except ValidationError as err:
-            problems = "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in err.errors())
+            # a check across fields (a model validator) has no field to name
+            problems = "; ".join(
+                f"{'.'.join(map(str, e['loc']))}: {e['msg']}" if e["loc"] else e["msg"] for e in err.errors()
+            )
             raise ConfigError(f"{info.kind.value} {name!r}: {problems}") from None
         return info.cls(validated, robot=robot)
 

@@ -9,7 +9,7 @@ import pytest
 from PIL import Image
 
 from sigframe import default_registry
-from sigframe.errors import InputError
+from sigframe.errors import ConfigError, InputError
 from sigframe.signage import TextEvidence, fold_name
 from sigframe_plugins.recognizers.open_set import (
     BACKGROUND_FILE,
@@ -92,9 +92,76 @@ def test_calibration_is_fitted_on_generated_names_only_and_is_monotone():
     assert cal.probability(0.9, 0.4, 1.0) > 0.5 > cal.probability(0.7, 0.2, 0.4)
 
 
+def test_the_surplus_feature_is_fitted_against_names_read_with_more_text():
+    """With the surplus feature, a fake scorer that scores a hard negative (the chain's name and another word)
+    as high as the right name and tells them apart only by the text left over: the fit weighs the surplus
+    down, so the right name is accepted and the hard negative is not."""
+    from sigframe_plugins.recognizers import surplus_text
+
+    listed = [f"Name {k}" for k in range(80)]
+    queue: list[str] = []
+
+    def render(name):
+        queue.append(name)
+        return [np.full((20, 60, 3), 9, np.uint8)]
+
+    def make_scorer(on_map, background):
+        def features(evidence):
+            query = evidence.texts[0][0]
+            rng = np.random.default_rng(zlib.crc32(query.encode()))
+            out = {}
+            for n in on_map:
+                mine = n == query or query.startswith(n + " ")
+                s = 0.9 if mine else rng.uniform(0.1, 0.6)
+                out[n] = (s, s - 0.5, 0.8 if mine else 0.3, surplus_text(evidence, n))
+            return out
+
+        return features
+
+    describe = lambda img: TextEvidence(np.zeros(2), None, ((queue[-1], 1.0),))
+    cal = fit_calibration(make_scorer, describe, render, listed, background_count=10)
+    assert len(cal.weights) == 5 and min(cal.weights[1:4]) >= 0 and cal.weights[4] < 0
+    assert cal.probability(0.9, 0.4, 0.8, 0.0) > 0.5 > cal.probability(0.9, 0.4, 0.8, 0.4)
+    again = Calibration.from_json(cal.to_json(), "fit.json")
+    assert again.weights == pytest.approx(cal.weights)
+    with pytest.raises(ValueError, match="calibration of 4 features given 3"):
+        cal.probability(0.9, 0.4, 0.8)
+
+
+def test_the_surplus_is_the_share_of_the_reading_beyond_a_name_it_holds():
+    from sigframe_plugins.recognizers import surplus_text
+
+    def read(*texts):
+        return TextEvidence(np.zeros(2), None, tuple((t, 1.0) for t in texts))
+
+    assert surplus_text(read("Zara Home"), "Zara") == pytest.approx(0.5)  # spaces and case aside: 4 of 8
+    assert surplus_text(read("ZARA"), "Zara") == 0.0
+    assert surplus_text(read("Zaro"), "Zara") == 0.0  # a misread is no surplus
+    assert surplus_text(read("Za"), "Zara") == 0.0  # nor a reading cut short
+    assert surplus_text(read("楠天軒"), "楠天") == pytest.approx(1 / 3)
+    assert surplus_text(read("Zara Home", "Zara"), "Zara") == pytest.approx(0.25)  # the readings' mean
+    weighted = TextEvidence(np.zeros(2), None, (("Zara Home", 0.9), ("Zara", 0.1)))
+    assert surplus_text(weighted, "Zara") == pytest.approx(0.45)
+    assert surplus_text(read("Caféxyz"), "Cafe") == pytest.approx(3 / 7)  # accents aside
+    assert surplus_text(read("Bamboo Kitchen"), "Bam") == pytest.approx(10 / 13)
+    assert surplus_text(read(), "Zara") == 0.0
+
+
+def test_the_surplus_feature_needs_the_calibration():
+    with pytest.raises(
+        ConfigError, match="retrieval.: Value error, surplus_text is a calibration feature: set calibrated"
+    ):
+        REG.build("recognizer", "retrieval", surplus_text=True)
+    assert REG.build("recognizer", "retrieval", surplus_text=True, calibrated=True).params.surplus_text
+
+
 def test_a_cached_calibration_with_negative_weights_is_refused():
     with pytest.raises(ValueError, match="non-negative"):
         Calibration.from_json({"weights": [0.0, -1.0, 1.0, 1.0], "version": 2}, "x.json")
+    with pytest.raises(ValueError, match="non-positive"):
+        Calibration.from_json({"weights": [0.0, 1.0, 1.0, 1.0, 0.5], "version": 2}, "x.json")
+    with pytest.raises(ValueError, match="not a calibration"):
+        Calibration.from_json({"weights": [0.0, 1.0, 1.0], "version": 2}, "x.json")
 
 
 def test_camera_like_queries_are_small_and_keep_colour():

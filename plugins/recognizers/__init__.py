@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
+from rapidfuzz import fuzz
 from rapidfuzz.distance import Levenshtein
 
 from sigframe import hookimpl
@@ -45,7 +46,8 @@ class RetrievalRecognizer(Recognizer):
     map name that loses to one of them is not a match. ``calibrated`` turns the
     score into a probability (logistic in s, its margin over the best competitor
     and the reading's edit similarity, fitted on the generator's renders of
-    background names), so ``gamma_recall`` is a probability threshold.
+    background names), so ``gamma_recall`` is a probability threshold;
+    ``surplus_text`` adds the readings' text beyond the name as a fourth feature.
     """
 
     name: ClassVar[str] = "retrieval"
@@ -69,6 +71,18 @@ class RetrievalRecognizer(Recognizer):
             description="score = calibrated probability that the sign shows the name (gamma_recall is then a "
             "probability); fitted once per spotter, generator and background on generated renders, cached",
         )
+        surplus_text: bool = Field(
+            False,
+            description="calibrate on a fourth feature too: how much of the sign's readings is text beyond the "
+            "name where they hold it whole (a sign reading 'Zara Home' holds 'Zara', and is another shop); "
+            "needs calibrated (beyond the paper)",
+        )
+
+        @model_validator(mode="after")
+        def _surplus_needs_calibration(self):
+            if self.surplus_text and not self.calibrated:
+                raise ValueError("surplus_text is a calibration feature: set calibrated: true as well")
+            return self
 
     pool: PriorPool | None = None
     background_pool: PriorPool | None = None
@@ -95,6 +109,7 @@ class RetrievalRecognizer(Recognizer):
                     repr(p.string_weight),
                     str(p.background),
                     content_digest(path),
+                    *(["surplus_text"] if p.surplus_text else []),  # the older fits keep their keys
                 ],
                 lambda: fit_calibration(
                     lambda on, bg: (
@@ -151,16 +166,20 @@ class _Scorer:
     def best_background(self, evidence: TextEvidence) -> float:
         return max(self.scores(self.background, evidence).values()) if self.background else -1.0
 
-    def features(self, evidence: TextEvidence) -> dict[str, tuple[float, float, float]]:
-        """Per map name: (s, s - the best other map or background name, edit similarity of the reading)."""
+    def features(self, evidence: TextEvidence) -> dict[str, tuple[float, ...]]:
+        """Per map name: (s, s - the best other map or background name, edit similarity of the reading), and
+        with ``surplus_text`` the readings' surplus beyond the name."""
         raw = self.scores(self.pool, evidence)
         best = max(raw, key=raw.get)
         runner_up = max((s for n, s in raw.items() if n != best), default=-1.0)
         background = self.best_background(evidence)
-        return {
-            name: (s, s - max(runner_up if name == best else raw[best], background), _string_similarity(evidence, name))
-            for name, s in raw.items()
-        }
+        out = {}
+        for name, s in raw.items():
+            margin = s - max(runner_up if name == best else raw[best], background)
+            out[name] = (s, margin, _string_similarity(evidence, name))
+            if self.params.surplus_text:
+                out[name] += (surplus_text(evidence, name),)
+        return out
 
 
 def _main_evidence(spotter: Spotter, img: np.ndarray) -> TextEvidence | None:
@@ -181,6 +200,21 @@ def _normalise(text: str) -> str:
 def _string_similarity(evidence: TextEvidence, name: str) -> float:
     target = _normalise(name)
     return max((Levenshtein.normalized_similarity(_normalise(t), target) for t, _ in evidence.texts), default=0.0)
+
+
+def surplus_text(evidence: TextEvidence, name: str) -> float:
+    """How much of the readings is text beyond ``name`` where they hold it: for a reading t of the name n
+    (normalised as for edit similarity), (|t| - |n|) / |t| times how well n appears within t (rapidfuzz's
+    partial ratio), 0 when t is no longer than n; the mean over the readings, weighted by their confidence.
+    "Zara Home" for the name "Zara" gives 0.5, "Zara" or a misread "Zaro" 0."""
+    target = _normalise(name)
+    total = weight = 0.0
+    for text, conf in evidence.texts:
+        t, c = _normalise(text), max(float(conf), 1e-6)
+        if target and len(t) > len(target):
+            total += c * (len(t) - len(target)) / len(t) * fuzz.partial_ratio(target, t) / 100.0
+        weight += c
+    return total / weight if weight else 0.0
 
 
 class OcrEditRecognizer(Recognizer):
