@@ -9,7 +9,7 @@ import pytest
 from PIL import Image
 
 from sigframe import default_registry
-from sigframe.errors import ConfigError, InputError
+from sigframe.errors import InputError
 from sigframe.signage import TextEvidence, fold_name
 from sigframe_plugins.recognizers.open_set import (
     BACKGROUND_FILE,
@@ -92,42 +92,6 @@ def test_calibration_is_fitted_on_generated_names_only_and_is_monotone():
     assert cal.probability(0.9, 0.4, 1.0) > 0.5 > cal.probability(0.7, 0.2, 0.4)
 
 
-def test_the_surplus_feature_is_fitted_against_names_read_with_more_text():
-    """With the surplus feature, a fake scorer that scores a hard negative (the chain's name and another word)
-    as high as the right name and tells them apart only by the text left over: the fit weighs the surplus
-    down, so the right name is accepted and the hard negative is not."""
-    from sigframe_plugins.recognizers import surplus_text
-
-    listed = [f"Name {k}" for k in range(80)]
-    queue: list[str] = []
-
-    def render(name):
-        queue.append(name)
-        return [np.full((20, 60, 3), 9, np.uint8)]
-
-    def make_scorer(on_map, background):
-        def features(evidence):
-            query = evidence.texts[0][0]
-            rng = np.random.default_rng(zlib.crc32(query.encode()))
-            out = {}
-            for n in on_map:
-                mine = n == query or query.startswith(n + " ")
-                s = 0.9 if mine else rng.uniform(0.1, 0.6)
-                out[n] = (s, s - 0.5, 0.8 if mine else 0.3, surplus_text(evidence, n))
-            return out
-
-        return features
-
-    describe = lambda img: TextEvidence(np.zeros(2), None, ((queue[-1], 1.0),))
-    cal = fit_calibration(make_scorer, describe, render, listed, background_count=10)
-    assert len(cal.weights) == 5 and min(cal.weights[1:4]) >= 0 and cal.weights[4] < 0
-    assert cal.probability(0.9, 0.4, 0.8, 0.0) > 0.5 > cal.probability(0.9, 0.4, 0.8, 0.4)
-    again = Calibration.from_json(cal.to_json(), "fit.json")
-    assert again.weights == pytest.approx(cal.weights)
-    with pytest.raises(ValueError, match="calibration of 4 features given 3"):
-        cal.probability(0.9, 0.4, 0.8)
-
-
 def test_the_surplus_is_the_share_of_the_reading_beyond_a_name_it_holds():
     from sigframe_plugins.recognizers import surplus_text
 
@@ -147,21 +111,9 @@ def test_the_surplus_is_the_share_of_the_reading_beyond_a_name_it_holds():
     assert surplus_text(read(), "Zara") == 0.0
 
 
-def test_the_surplus_feature_needs_the_calibration():
-    with pytest.raises(
-        ConfigError, match="retrieval.: Value error, surplus_text is a calibration feature: set calibrated"
-    ):
-        REG.build("recognizer", "retrieval", surplus_text=True)
-    assert REG.build("recognizer", "retrieval", surplus_text=True, calibrated=True).params.surplus_text
-
-
 def test_a_cached_calibration_with_negative_weights_is_refused():
     with pytest.raises(ValueError, match="non-negative"):
         Calibration.from_json({"weights": [0.0, -1.0, 1.0, 1.0], "version": 2}, "x.json")
-    with pytest.raises(ValueError, match="non-positive"):
-        Calibration.from_json({"weights": [0.0, 1.0, 1.0, 1.0, 0.5], "version": 2}, "x.json")
-    with pytest.raises(ValueError, match="not a calibration"):
-        Calibration.from_json({"weights": [0.0, 1.0, 1.0], "version": 2}, "x.json")
 
 
 def test_camera_like_queries_are_small_and_keep_colour():
@@ -208,3 +160,13 @@ def test_an_off_map_sign_is_rejected_and_the_same_sign_accepted_when_its_name_is
     assert _recognise(spotter, landmarks, sign, **calibrated) is None
     on_map = _recognise(spotter, [*landmarks, "Harbour Mair Express"], sign, **calibrated)
     assert on_map is not None and on_map.name == "Harbour Mair Express" and on_map.score >= 0.5
+
+
+def test_a_sign_that_reads_a_landmark_whole_with_more_text_is_rejected_with_surplus_max(spotter):
+    landmarks = ["Briketenia", "CHIMAC", "Circle K", "Harbour Mair"]
+    sign = _sign("Harbour Mair Express")  # read whole: 7 of 18 characters beyond the landmark's name
+    closed = _recognise(spotter, landmarks, sign, gamma_recall=0.65)
+    assert closed is not None and closed.name == "Harbour Mair"
+    assert _recognise(spotter, landmarks, sign, gamma_recall=0.65, surplus_max=0.2) is None
+    own = _recognise(spotter, landmarks, _sign("Harbour Mair"), gamma_recall=0.65, surplus_max=0.2)
+    assert own is not None and own.name == "Harbour Mair"  # the landmark's own sign has nothing beyond it

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field
 from rapidfuzz import fuzz
 from rapidfuzz.distance import Levenshtein
 
@@ -46,8 +46,9 @@ class RetrievalRecognizer(Recognizer):
     map name that loses to one of them is not a match. ``calibrated`` turns the
     score into a probability (logistic in s, its margin over the best competitor
     and the reading's edit similarity, fitted on the generator's renders of
-    background names), so ``gamma_recall`` is a probability threshold;
-    ``surplus_text`` adds the readings' text beyond the name as a fourth feature.
+    background names), so ``gamma_recall`` is a probability threshold.
+    ``surplus_max`` rejects a name whose sign reads it whole with more text on
+    the same line (another shop of the chain).
     """
 
     name: ClassVar[str] = "retrieval"
@@ -71,18 +72,14 @@ class RetrievalRecognizer(Recognizer):
             description="score = calibrated probability that the sign shows the name (gamma_recall is then a "
             "probability); fitted once per spotter, generator and background on generated renders, cached",
         )
-        surplus_text: bool = Field(
-            False,
-            description="calibrate on a fourth feature too: how much of the sign's readings is text beyond the "
-            "name where they hold it whole (a sign reading 'Zara Home' holds 'Zara', and is another shop); "
-            "needs calibrated (beyond the paper)",
+        surplus_max: float | None = Field(
+            None,
+            gt=0,
+            le=1,
+            description="reject a name when this much of the sign's readings is text beyond the name they hold "
+            "whole (:func:`surplus_text`; a sign reading 'Zara Home' has 0.5 beyond 'Zara', and is another shop); "
+            "none: no such test (beyond the paper)",
         )
-
-        @model_validator(mode="after")
-        def _surplus_needs_calibration(self):
-            if self.surplus_text and not self.calibrated:
-                raise ValueError("surplus_text is a calibration feature: set calibrated: true as well")
-            return self
 
     pool: PriorPool | None = None
     background_pool: PriorPool | None = None
@@ -109,7 +106,6 @@ class RetrievalRecognizer(Recognizer):
                     repr(p.string_weight),
                     str(p.background),
                     content_digest(path),
-                    *(["surplus_text"] if p.surplus_text else []),  # the older fits keep their keys
                 ],
                 lambda: fit_calibration(
                     lambda on, bg: (
@@ -132,12 +128,16 @@ class RetrievalRecognizer(Recognizer):
         scorer = _Scorer(self.pool, self.background_pool, self.params)
         if self.calibration is not None:
             features = scorer.features(evidence)
-            return top_k({n: self.calibration.probability(*features[n]) for n in names}, len(names))
-        raw = scorer.scores(self.pool, evidence, names)
-        if self.background_pool is not None:  # a map name that loses to a background name is no match
-            beaten = scorer.best_background(evidence)
-            raw = {n: s for n, s in raw.items() if s > beaten}
-        return top_k(raw, len(names))
+            scores = {n: self.calibration.probability(*features[n]) for n in names}
+        else:
+            scores = scorer.scores(self.pool, evidence, names)
+            if self.background_pool is not None:  # a map name that loses to a background name is no match
+                beaten = scorer.best_background(evidence)
+                scores = {n: s for n, s in scores.items() if s > beaten}
+        if self.params.surplus_max is not None:
+            limit = self.params.surplus_max
+            scores = {n: s for n, s in scores.items() if surplus_text(evidence, n) < limit}
+        return top_k(scores, len(names))
 
 
 class _Scorer:
@@ -166,20 +166,16 @@ class _Scorer:
     def best_background(self, evidence: TextEvidence) -> float:
         return max(self.scores(self.background, evidence).values()) if self.background else -1.0
 
-    def features(self, evidence: TextEvidence) -> dict[str, tuple[float, ...]]:
-        """Per map name: (s, s - the best other map or background name, edit similarity of the reading), and
-        with ``surplus_text`` the readings' surplus beyond the name."""
+    def features(self, evidence: TextEvidence) -> dict[str, tuple[float, float, float]]:
+        """Per map name: (s, s - the best other map or background name, edit similarity of the reading)."""
         raw = self.scores(self.pool, evidence)
         best = max(raw, key=raw.get)
         runner_up = max((s for n, s in raw.items() if n != best), default=-1.0)
         background = self.best_background(evidence)
-        out = {}
-        for name, s in raw.items():
-            margin = s - max(runner_up if name == best else raw[best], background)
-            out[name] = (s, margin, _string_similarity(evidence, name))
-            if self.params.surplus_text:
-                out[name] += (surplus_text(evidence, name),)
-        return out
+        return {
+            name: (s, s - max(runner_up if name == best else raw[best], background), _string_similarity(evidence, name))
+            for name, s in raw.items()
+        }
 
 
 def _main_evidence(spotter: Spotter, img: np.ndarray) -> TextEvidence | None:

@@ -6,8 +6,6 @@
 - :class:`Calibration`: the recognition score as a probability that the sign shows the name, a logistic
   function of the raw score s, the margin of s over the best competitor (every other map name and the
   background) and the edit similarity of the spotter's reading; monotone in each (non-negative weights).
-  Optionally a fourth feature, the reading's surplus text beyond the name (``surplus_text``), with a
-  non-positive weight: "Zara Home" read on a sign holds "Zara" whole, and is another shop.
   It is fitted on renders the recognizer's own generator makes of names from the background list
   (:func:`fit_calibration`: names on a pretend map, names off it, hard negatives of the pretend map's
   names), never on a benchmark or a venue, so one ``gamma_recall`` means the same everywhere.
@@ -63,18 +61,14 @@ def far_from(names: Sequence[str], exclude: Sequence[str], similar: float = 0.8)
 
 @dataclass(frozen=True)
 class Calibration:
-    """p(name | evidence) = sigmoid(w0 + w1 s + w2 (s - best competitor) + w3 edit similarity [+ w4 surplus]).
+    """p(name | evidence) = sigmoid(w0 + w1 s + w2 (s - best competitor) + w3 edit similarity)."""
 
-    w1-w3 >= 0; w4 <= 0, present when the fit had the surplus feature (five weights)."""
-
-    weights: tuple[float, ...]
+    weights: tuple[float, float, float, float]
     samples: int = 0
 
-    def probability(self, *features: float) -> float:
-        if len(features) != len(self.weights) - 1:
-            raise ValueError(f"calibration of {len(self.weights) - 1} features given {len(features)}")
-        z = self.weights[0] + float(np.dot(self.weights[1:], features))
-        return float(1.0 / (1.0 + np.exp(-z)))
+    def probability(self, score: float, margin: float, string: float) -> float:
+        w0, w1, w2, w3 = self.weights
+        return float(1.0 / (1.0 + np.exp(-(w0 + w1 * score + w2 * margin + w3 * string))))
 
     def to_json(self) -> dict:
         return {"weights": list(self.weights), "samples": self.samples, "version": FIT_VERSION}
@@ -82,13 +76,10 @@ class Calibration:
     @classmethod
     def from_json(cls, doc: dict, where: str) -> Calibration:
         w = doc.get("weights")
-        if doc.get("version") != FIT_VERSION or not isinstance(w, list) or len(w) not in (4, 5):
+        if doc.get("version") != FIT_VERSION or not isinstance(w, list) or len(w) != 4:
             raise ValueError(f"{where}: not a calibration of version {FIT_VERSION}")
-        if not all(np.isfinite(w)) or min(w[1:4]) < 0 or (len(w) == 5 and w[4] > 0):
-            raise ValueError(
-                f"{where}: weights {w} are not finite, non-negative (score, margin, similarity) and non-positive "
-                "(surplus)"
-            )
+        if not all(np.isfinite(w)) or min(w[1:]) < 0:
+            raise ValueError(f"{where}: weights {w} are not finite and non-negative")
         return cls(tuple(float(x) for x in w), int(doc.get("samples", 0)))
 
 
@@ -132,7 +123,7 @@ def hard_negative(name: str, rng: np.random.Generator, words: Sequence[str]) -> 
 
 
 def fit_calibration(
-    make_scorer: Callable[[list[str], list[str]], Callable[[TextEvidence], dict[str, tuple[float, ...]]]],
+    make_scorer: Callable[[list[str], list[str]], Callable[[TextEvidence], dict[str, tuple[float, float, float]]]],
     describe: Callable[[np.ndarray], TextEvidence | None],
     render: Callable[[str], list[np.ndarray]],
     names: Sequence[str],
@@ -144,11 +135,10 @@ def fit_calibration(
     """Fit the calibration on generated data: ``map_size`` of ``names`` on a pretend map, as many off it (half
     of them hard negatives of the map's names), ``background_count`` of the rest as the background; each
     query is a generator render (``render``) made camera-like and spotted (``describe``);
-    ``make_scorer(map_names, background)(evidence)`` gives each map name's (s, margin, edit similarity), and
-    the surplus text when the recognizer uses it. One sample per query, its best match: positive when that is
-    the query's own name, negative otherwise (an off-map query's best match is always wrong). Log-loss,
-    classes weighted equally, the weights of s, margin and similarity kept >= 0 and the surplus's <= 0
-    (monotone)."""
+    ``make_scorer(map_names, background)(evidence)`` gives each map name's (s, margin, edit similarity).
+    One sample per query, its best match: positive when that is the query's own name, negative otherwise (an
+    off-map query's best match is always wrong). Log-loss, classes weighted equally, the weights of s, margin
+    and similarity kept >= 0 (monotone)."""
     from scipy.optimize import minimize
 
     rng = np.random.default_rng([seed, 0xCA1])
@@ -171,8 +161,7 @@ def fit_calibration(
             top = max(features, key=lambda n: features[n][0])  # the decision is about the best match only
             X.append(features[top])
             y.append(float(top == name))
-    n_features = len(X[0]) if X else 3
-    X, y = np.asarray(X, float).reshape(-1, n_features), np.asarray(y, float)
+    X, y = np.asarray(X, float).reshape(-1, 3), np.asarray(y, float)
     if y.sum() < 5 or (1 - y).sum() < 5:
         raise InputError(
             f"calibration: too few generated queries of each kind ({int(y.sum())} right best matches, "
@@ -187,8 +176,7 @@ def fit_calibration(
         grad = A.T @ (weight * (p - y))
         return nll + 1e-4 * w[1:] @ w[1:], grad + np.r_[0.0, 2e-4 * w[1:]]
 
-    bounds = [(None, None)] + [(0, None)] * 3 + [(None, 0)] * (n_features - 3)
-    res = minimize(loss, np.zeros(n_features + 1), jac=True, method="L-BFGS-B", bounds=bounds)
+    res = minimize(loss, np.zeros(4), jac=True, method="L-BFGS-B", bounds=[(None, None)] + [(0, None)] * 3)
     log.info("recognition calibration fitted on %d pairs (%d true): weights %s", len(y), int(y.sum()), res.x)
     return Calibration(tuple(float(v) for v in res.x), len(y))
 
