@@ -102,12 +102,14 @@ def test_the_surplus_is_the_share_of_the_reading_beyond_a_name_it_holds():
     assert surplus_text(read("ZARA"), "Zara") == 0.0
     assert surplus_text(read("Zaro"), "Zara") == 0.0  # a misread is no surplus
     assert surplus_text(read("Za"), "Zara") == 0.0  # nor a reading cut short
+    assert surplus_text(read("潮潮譚田"), "潮譚田") == 0.0  # nor a glyph read twice
+    assert surplus_text(read("Tratt"), "Tratt") == 0.0
     assert surplus_text(read("楠天軒"), "楠天") == pytest.approx(1 / 3)
     assert surplus_text(read("Zara Home", "Zara"), "Zara") == pytest.approx(0.25)  # the readings' mean
     weighted = TextEvidence(np.zeros(2), None, (("Zara Home", 0.9), ("Zara", 0.1)))
     assert surplus_text(weighted, "Zara") == pytest.approx(0.45)
     assert surplus_text(read("Caféxyz"), "Cafe") == pytest.approx(3 / 7)  # accents aside
-    assert surplus_text(read("Bamboo Kitchen"), "Bam") == pytest.approx(10 / 13)
+    assert surplus_text(read("Bamboo Kitchen"), "Bam") == pytest.approx(9 / 12)  # "bambokitchen"
     assert surplus_text(read(), "Zara") == 0.0
 
 

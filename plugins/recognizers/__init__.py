@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import logging
 import unicodedata
 from collections.abc import Collection, Sequence
@@ -200,17 +201,22 @@ def _string_similarity(evidence: TextEvidence, name: str) -> float:
 
 def surplus_text(evidence: TextEvidence, name: str) -> float:
     """How much of the readings is text beyond ``name`` where they hold it: for a reading t of the name n
-    (normalised as for edit similarity), (|t| - |n|) / |t| times how well n appears within t (rapidfuzz's
-    partial ratio), 0 when t is no longer than n; the mean over the readings, weighted by their confidence.
-    "Zara Home" for the name "Zara" gives 0.5, "Zara" or a misread "Zaro" 0."""
-    target = _normalise(name)
+    (normalised as for edit similarity, runs of one character counted once), (|t| - |n|) / |t| times how well
+    n appears within t (rapidfuzz's partial ratio), 0 when t is no longer than n; the mean over the readings,
+    weighted by their confidence. "Zara Home" for the name "Zara" gives 0.5; "Zara", a misread "Zaro" and a
+    stutter "ZZara" (the spotter reading a glyph twice, as it does large CJK ones) give 0."""
+    target = _single_runs(_normalise(name))
     total = weight = 0.0
     for text, conf in evidence.texts:
-        t, c = _normalise(text), max(float(conf), 1e-6)
+        t, c = _single_runs(_normalise(text)), max(float(conf), 1e-6)
         if target and len(t) > len(target):
             total += c * (len(t) - len(target)) / len(t) * fuzz.partial_ratio(target, t) / 100.0
         weight += c
     return total / weight if weight else 0.0
+
+
+def _single_runs(text: str) -> str:
+    return "".join(ch for ch, _ in itertools.groupby(text))
 
 
 class OcrEditRecognizer(Recognizer):
