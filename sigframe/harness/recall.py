@@ -69,6 +69,11 @@ DEFAULT_METHODS: dict[str, dict[str, Any]] = {
         "generator": {"name": "synth"},
         "recognizer": _CALIBRATED,
     },
+    "the same + a name read whole with more text rejected": {
+        "spotter": {"name": "ppocr", "params": {"zoom_regions": 3, "arc_regions": 3, "det_score_mode": "slow"}},
+        "generator": {"name": "synth"},
+        "recognizer": {**_CALIBRATED, "params": {**_CALIBRATED["params"], "surplus_max": 0.2}},
+    },
 }
 
 
