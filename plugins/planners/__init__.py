@@ -26,9 +26,10 @@ def directional_heuristic(p: np.ndarray, f: np.ndarray, g: np.ndarray) -> float:
     return float(a @ b) / (na * nb)
 
 
-def hysteresis(p: np.ndarray, f: np.ndarray, mu_gain: float, mu_radius: float) -> float:
-    """mu(p, f): mu_gain within mu_radius of the robot, else 1 (Umari's hysteresis gain)."""
-    return mu_gain if float(np.linalg.norm(p - f)) <= mu_radius else 1.0
+def hysteresis(d: float, mu_gain: float, mu_radius: float) -> float:
+    """mu(p, f) for a candidate d metres from the robot: mu_gain within mu_radius, else 1 (Umari's hysteresis
+    gain)."""
+    return mu_gain if d <= mu_radius else 1.0
 
 
 class TableIParams(Params):
@@ -151,12 +152,12 @@ class SignageAwarePlanner(_DistanceCostPlanner):
             h = toward_subgoal(fx) if toward_subgoal is not None else directional_heuristic(p, fx, subgoal)
             drive += w * h
         d = _distance(p, fx, along_map)
-        return q.lambda_ * (q.mu_gain if d <= q.mu_radius else 1.0) * drive - q.eta * d
+        return q.lambda_ * hysteresis(d, q.mu_gain, q.mu_radius) * drive - q.eta * d
 
     def viewpoint_utility(self, p: np.ndarray, v: Viewpoint, along_map: GeodesicProgress | None = None) -> float:
         q = self.params
         d = _distance(p, np.array([v.pose.x, v.pose.y]), along_map)
-        gain = q.mu_gain if q.viewpoint_hysteresis and d <= q.mu_radius else 1.0
+        gain = hysteresis(d, q.mu_gain, q.mu_radius) if q.viewpoint_hysteresis else 1.0
         return q.beta * gain * v.score - q.eta * d
 
     def select(self, pose, frontiers, viewpoints, subgoal_xy):
@@ -217,9 +218,8 @@ class RrtExplorationPlanner(_DistanceCostPlanner):
         best = None
         for f in frontiers:
             fx = np.asarray(f.xy)
-            u = q.lambda_ * hysteresis(p, fx, q.mu_gain, q.mu_radius) * min(
-                1.0, f.gain / q.gain_norm_m2
-            ) - q.eta * float(np.linalg.norm(p - fx))
+            d = float(np.linalg.norm(p - fx))
+            u = q.lambda_ * hysteresis(d, q.mu_gain, q.mu_radius) * min(1.0, f.gain / q.gain_norm_m2) - q.eta * d
             if best is None or u > best.utility:
                 best = Goal(f.xy, None, "frontier", u)
         return best
