@@ -197,6 +197,12 @@ class ControlSection(BaseModel):
         "backoff_s: a robot touching the wall it faces is blocked for every path the follower drives forward "
         "along (None: never)",
     )
+    backoff_heading: Literal["reverse", "open"] = Field(
+        "reverse",
+        description="which way a wedged robot backs off: reverse, straight back from the way it faces; open, along "
+        "the heading of the map's most open line out (turning first, driving forwards or backwards, whichever "
+        "turns less), for a robot pressed into a corner that straight back is blocked too",
+    )
     backoff_s: float = Field(2.0, gt=0, le=60, description="how long a backing-up lasts (simulated seconds)")
     backoff_speed: float = Field(0.2, gt=0, le=5, description="backing-up speed (m/s)")
     stuck_min_s: float = Field(

@@ -103,6 +103,24 @@ class OccupancyGrid:
         n = float(np.linalg.norm(v))
         return v / n if n > 1e-9 else None
 
+    def clearance_along(self, xy, headings: np.ndarray, reach_m: float) -> np.ndarray:
+        """For each world heading (rad), the least distance (m) to an occupied cell over the straight line from
+        ``xy`` out to ``reach_m`` along it, its first cell left out (the wall being touched); unknown counts as
+        not occupied, and off the grid as occupied."""
+        import cv2
+
+        rs, cs = self.window_around(xy, reach_m + 1.0)
+        blocked = (self.log_odds[rs, cs] >= self.occupied_above).astype(np.uint8)
+        dist = cv2.distanceTransform(1 - blocked, cv2.DIST_L2, 5) * self.resolution
+        steps = np.arange(self.resolution, reach_m + 1e-9, self.resolution / 2)
+        dirs = np.stack([np.cos(headings), np.sin(headings)], axis=1)
+        pts = np.asarray(xy, float)[:2] + steps[None, :, None] * dirs[:, None, :]  # (headings, steps, 2)
+        cells = self.to_cell(pts.reshape(-1, 2)) - (rs.start, cs.start)
+        ok = (cells[:, 0] >= 0) & (cells[:, 0] < dist.shape[0]) & (cells[:, 1] >= 0) & (cells[:, 1] < dist.shape[1])
+        d = np.zeros(len(cells))
+        d[ok] = dist[cells[ok, 0], cells[ok, 1]]
+        return d.reshape(len(headings), len(steps)).min(axis=1)
+
     def note_written(self, cells: np.ndarray) -> None:
         """Grow ``known_box`` over (N, 2) cells just written, so known_window need not scan the grid."""
         if not len(cells):

@@ -1301,6 +1301,47 @@ def test_a_robot_wedged_against_the_wall_it_faces_backs_up_instead_of_cycling_th
     assert not backing(keeper.command(pose)) and keeper.backoffs == 1
 
 
+def _drive(grid, pose, command, dt=1.0, radius=0.3, h=0.05):
+    """Integrate a velocity command as the sim's base does: a substep that would bring an occupied cell's centre
+    within the footprint is not taken (the robot only turns)."""
+    occupied = grid.to_world(np.argwhere(grid.log_odds >= grid.occupied_above))
+    x, y, yaw = pose.x, pose.y, pose.yaw
+    for _ in range(int(round(dt / h))):
+        yaw += command.omega * h
+        nx, ny = x + command.v * h * math.cos(yaw), y + command.v * h * math.sin(yaw)
+        if np.min(np.hypot(occupied[:, 0] - nx, occupied[:, 1] - ny)) >= radius:
+            x, y = nx, ny
+    return Pose2D(x, y, yaw)
+
+
+def test_a_robot_pressed_into_a_corner_backs_off_along_the_most_open_way_not_into_the_other_wall():
+    """Grand'Place k9 (ours-open-world-paths, start 0, seed 1): the robot drove into a notch at 510 s, a wall
+    ahead and another behind its back; backing straight up 214 times never moved it, for 1290 s. With
+    control.backoff_heading open it turns to the map's most open line out and drives along it."""
+    from sigframe.types import VelocityCommand
+
+    grid = OccupancyGrid.empty((0, 0, 6, 6), 0.1)
+    grid.log_odds[:] = -2.0
+    grid.log_odds[:, 34:] = 3.0  # a wall east of the robot (cells from x = 3.4, centres from 3.45)
+    grid.log_odds[:26, :] = 3.0  # and one south of it (cells below y = 2.6, centres up to 2.55)
+    start = Pose2D(3.13, 2.87, math.radians(45))  # touching both, facing the corner the way its path went on
+    for heading, moved_at_least in (("reverse", None), ("open", 0.3)):
+        keeper = _keeper(backoff_after_bumps=2, backoff_heading=heading, backoff_s=2.0, backoff_speed=0.2)
+        pose, commands = start, []
+        for t in np.arange(10.0, 16.0, 1.0):
+            keeper.update(grid, pose, t, bool(t < 12.0), [], None)  # bumped twice: back off
+            if t >= 11.0:
+                commands.append(keeper.command(pose))
+                pose = _drive(grid, pose, commands[-1])
+        assert keeper.backoffs == 1
+        moved = math.dist((pose.x, pose.y), (start.x, start.y))
+        if moved_at_least is None:  # straight back is south-west, into the other wall: it hardly moves
+            assert commands[0] == VelocityCommand(-0.2, 0.0) and moved < 0.1
+        else:  # it turns in place first, then drives out away from both walls (north-west)
+            assert commands[0].v == 0.0 and commands[0].omega != 0.0
+            assert moved >= moved_at_least and pose.x < start.x and pose.y > start.y
+
+
 def test_explored_waits_one_replanning_for_the_viewpoints_offered_once_no_frontier_is_left():
     grid = OccupancyGrid.empty((0, 0, 10, 10), 0.1)  # a closed room: nothing left to explore
     grid.log_odds[:] = -2.0

@@ -63,6 +63,8 @@ class GoalKeeper:
     _bumps: int = 0
     _bumped_in_a_row: int = 0  # across goals (control.backoff_after_bumps)
     _backoff_until: float = -1e9
+    _backoff_turn_until: float = -1e9  # control.backoff_heading open: turning to the way out until then
+    _backoff_way: tuple[float, float] = (0.0, -1.0)  # the heading (rad) to travel, +1 forwards or -1 backwards
     backoffs: int = 0  # times the robot backed up, wedged
     _t: float = 0.0
     _goal_started: float = 0.0
@@ -93,7 +95,7 @@ class GoalKeeper:
         self.replanned = False
         self._t = t
         reached = self._reached_now = self._reached(pose)
-        self._back_off_if_wedged(bumped, t)
+        self._back_off_if_wedged(grid, pose, bumped, t)
         self._count_bumps(bumped, reached, t)
         if reached and self.goal.kind == "viewpoint" and self.goal.ref is not None:
             if self._turning_to_face(pose, t):
@@ -133,7 +135,7 @@ class GoalKeeper:
         """Follow the path; at a reached viewpoint turn to face its sign; without a path turn in place to see more;
         wedged, back up."""
         if self._t < self._backoff_until:
-            return VelocityCommand(-self.control.backoff_speed, 0.0)
+            return self._backoff_command(pose)
         if self.path is None or self.goal is None:
             return VelocityCommand(0.0, self.control.recovery_omega)
         if self._reached_now and self.goal.yaw is not None:
@@ -160,15 +162,46 @@ class GoalKeeper:
         one_turn = 2 * math.pi / self.robot.omega_max + 2 * self.run.step_s
         return err > math.radians(self.control.face_tolerance_deg) and t - self._reached_at[1] <= one_turn
 
-    def _back_off_if_wedged(self, bumped: bool, t: float) -> None:
+    def _back_off_if_wedged(self, grid: OccupancyGrid, pose: Pose2D, bumped: bool, t: float) -> None:
         """After control.backoff_after_bumps bumped steps in a row (goals set aside by bumps one after another),
         back up for control.backoff_s: the path follower only drives forward, so a robot touching the wall it
-        faces stays blocked whichever goal it gets."""
-        limit = self.control.backoff_after_bumps
+        faces stays blocked whichever goal it gets. With control.backoff_heading open, first turn to the map's
+        most open line out, so that a robot pressed into a corner is not backed into its other wall."""
+        c = self.control
         self._bumped_in_a_row = self._bumped_in_a_row + 1 if bumped else 0
-        if limit is not None and self._bumped_in_a_row >= limit:
-            self._backoff_until, self._bumped_in_a_row = t + self.control.backoff_s, 0
-            self.backoffs += 1
+        if c.backoff_after_bumps is None or self._bumped_in_a_row < c.backoff_after_bumps:
+            return
+        self._bumped_in_a_row, turn_s = 0, 0.0
+        self._backoff_way = (pose.yaw + math.pi, -1.0)
+        if c.backoff_heading == "open":
+            self._backoff_way = self._way_out(grid, pose)
+            turn = abs(_turn_to(self._backoff_way, pose))
+            turn_s = math.ceil(turn / self.robot.omega_max / self.run.step_s) * self.run.step_s
+        self._backoff_turn_until = t + turn_s
+        self._backoff_until = t + turn_s + c.backoff_s
+        self.backoffs += 1
+
+    def _way_out(self, grid: OccupancyGrid, pose: Pose2D) -> tuple[float, float]:
+        """The heading of the most open straight line from the robot (reaching the back-off's length and the
+        footprint beyond), the one needing least turning among those nearly as open; +1 to drive it forwards,
+        -1 backwards."""
+        reach = self.control.backoff_speed * self.control.backoff_s + self.robot.radius_m
+        headings = np.radians(np.arange(0.0, 360.0, 10.0))
+        open_m = grid.clearance_along((pose.x, pose.y), headings, reach)
+        ways = [(float(h), 1.0) for h in headings] + [(float(h), -1.0) for h in headings]
+        turns = np.array([abs(_turn_to(w, pose)) for w in ways])
+        near_best = np.concatenate([open_m, open_m]) >= 0.9 * float(open_m.max())
+        return ways[int(np.argmin(np.where(near_best, turns, np.inf)))]
+
+    def _backoff_command(self, pose: Pose2D) -> VelocityCommand:
+        direction = self._backoff_way[1]
+        err = _turn_to(self._backoff_way, pose)
+        omega = float(np.clip(err / self.run.step_s, -self.robot.omega_max, self.robot.omega_max))
+        if self._t < self._backoff_turn_until:
+            return VelocityCommand(0.0, omega)
+        if self.control.backoff_heading == "reverse":
+            omega = 0.0
+        return VelocityCommand(direction * self.control.backoff_speed, omega)
 
     def _count_bumps(self, bumped: bool, reached: bool, t: float) -> None:
         if not (bumped and self.goal is not None and not reached):
@@ -236,3 +269,11 @@ class GoalKeeper:
             self._give_up(t)  # unreachable now
         else:
             self._failures = 0
+
+
+def _turn_to(way: tuple[float, float], pose: Pose2D) -> float:
+    """The turn (rad, -pi..pi) that points the robot's front (+1) or back (-1) along the way's heading (the
+    direction of travel)."""
+    heading, direction = way
+    facing = pose.yaw if direction > 0 else pose.yaw + math.pi
+    return (heading - facing + math.pi) % (2 * math.pi) - math.pi
