@@ -103,23 +103,24 @@ class OccupancyGrid:
         n = float(np.linalg.norm(v))
         return v / n if n > 1e-9 else None
 
-    def clearance_along(self, xy, headings: np.ndarray, reach_m: float) -> np.ndarray:
-        """For each world heading (rad), the least distance (m) to an occupied cell over the straight line from
-        ``xy`` out to ``reach_m`` along it, its first cell left out (the wall being touched); unknown counts as
-        not occupied, and off the grid as occupied."""
+    def clearance_after(self, xy, headings: np.ndarray, distance_m: float) -> np.ndarray:
+        """For each world heading (rad), the distance (m) to the nearest occupied cell from the point
+        ``distance_m`` along it from ``xy``; 0 where the straight line there crosses an occupied cell or leaves
+        the grid. Unknown counts as not occupied."""
         import cv2
 
-        rs, cs = self.window_around(xy, reach_m + 1.0)
+        rs, cs = self.window_around(xy, distance_m + 1.0)
         blocked = (self.log_odds[rs, cs] >= self.occupied_above).astype(np.uint8)
         dist = cv2.distanceTransform(1 - blocked, cv2.DIST_L2, 5) * self.resolution
-        steps = np.arange(self.resolution, reach_m + 1e-9, self.resolution / 2)
+        steps = np.append(np.arange(0.0, distance_m, self.resolution / 2), distance_m)
         dirs = np.stack([np.cos(headings), np.sin(headings)], axis=1)
         pts = np.asarray(xy, float)[:2] + steps[None, :, None] * dirs[:, None, :]  # (headings, steps, 2)
         cells = self.to_cell(pts.reshape(-1, 2)) - (rs.start, cs.start)
         ok = (cells[:, 0] >= 0) & (cells[:, 0] < dist.shape[0]) & (cells[:, 1] >= 0) & (cells[:, 1] < dist.shape[1])
         d = np.zeros(len(cells))
         d[ok] = dist[cells[ok, 0], cells[ok, 1]]
-        return d.reshape(len(headings), len(steps)).min(axis=1)
+        d = d.reshape(len(headings), len(steps))
+        return np.where(d.min(axis=1) > 0, d[:, -1], 0.0)
 
     def note_written(self, cells: np.ndarray) -> None:
         """Grow ``known_box`` over (N, 2) cells just written, so known_window need not scan the grid."""

@@ -1320,24 +1320,27 @@ def test_a_robot_pressed_into_a_corner_backs_off_along_the_most_open_way_not_int
     control.backoff_heading open it turns to the map's most open line out and drives along it."""
     from sigframe.types import VelocityCommand
 
-    grid = OccupancyGrid.empty((0, 0, 6, 6), 0.1)
-    grid.log_odds[:] = -2.0
-    grid.log_odds[:, 34:] = 3.0  # a wall east of the robot (cells from x = 3.4, centres from 3.45)
-    grid.log_odds[:26, :] = 3.0  # and one south of it (cells below y = 2.6, centres up to 2.55)
-    start = Pose2D(3.13, 2.87, math.radians(45))  # touching both, facing the corner the way its path went on
+    truth = OccupancyGrid.empty((0, 0, 6, 6), 0.1)
+    truth.log_odds[:] = -2.0
+    truth.log_odds[:, 34:] = 3.0  # a wall east of the robot (cells from x = 3.4, centres from 3.45) ...
+    truth.log_odds[30:, 33:] = 3.0  # ... stepping 0.1 m nearer north of y = 3: a notch
+    truth.log_odds[:26, :] = 3.0  # and one south of it (cells below y = 2.6, centres up to 2.55)
+    mapped = OccupancyGrid(truth.origin, truth.resolution, truth.log_odds.copy())
+    mapped.log_odds[:, 32:] = mapped.log_odds[:28, :] = 3.0  # mapped thicker, into the footprint, as scans do
+    start = Pose2D(3.10, 2.87, math.radians(100))  # touching all three, facing the way its path went on
     for heading, moved_at_least in (("reverse", None), ("open", 0.3)):
         keeper = _keeper(backoff_after_bumps=2, backoff_heading=heading, backoff_s=2.0, backoff_speed=0.2)
         pose, commands = start, []
         for t in np.arange(10.0, 16.0, 1.0):
-            keeper.update(grid, pose, t, bool(t < 12.0), [], None)  # bumped twice: back off
+            keeper.update(mapped, pose, t, bool(t < 12.0), [], None)  # bumped twice: back off
             if t >= 11.0:
                 commands.append(keeper.command(pose))
-                pose = _drive(grid, pose, commands[-1])
+                pose = _drive(truth, pose, commands[-1])
         assert keeper.backoffs == 1
         moved = math.dist((pose.x, pose.y), (start.x, start.y))
-        if moved_at_least is None:  # straight back is south-west, into the other wall: it hardly moves
+        if moved_at_least is None:  # straight back is south-east, into the other walls: it hardly moves
             assert commands[0] == VelocityCommand(-0.2, 0.0) and moved < 0.1
-        else:  # it turns in place first, then drives out away from both walls (north-west)
+        else:  # it turns in place first, then drives out away from the walls (west)
             assert commands[0].v == 0.0 and commands[0].omega != 0.0
             assert moved >= moved_at_least and pose.x < start.x and pose.y > start.y
 

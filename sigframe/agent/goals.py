@@ -182,12 +182,14 @@ class GoalKeeper:
         self.backoffs += 1
 
     def _way_out(self, grid: OccupancyGrid, pose: Pose2D) -> tuple[float, float]:
-        """The heading of the most open straight line from the robot (reaching the back-off's length and the
-        footprint beyond), the one needing least turning among those nearly as open; +1 to drive it forwards,
-        -1 backwards."""
-        reach = self.control.backoff_speed * self.control.backoff_s + self.robot.radius_m
+        """The heading whose straight line, as long as the back-off drives, crosses no mapped wall and ends
+        farthest from one, with its neighbours within 20 deg as good (a heading at the edge of the open sector
+        grazes the wall); among those nearly as good, the one needing least turning; +1 to drive it forwards,
+        -1 backwards. (The least clearance along the line would not do: the wall being touched makes it the
+        same for every heading.)"""
         headings = np.radians(np.arange(0.0, 360.0, 10.0))
-        open_m = grid.clearance_along((pose.x, pose.y), headings, reach)
+        ends = grid.clearance_after((pose.x, pose.y), headings, self.control.backoff_speed * self.control.backoff_s)
+        open_m = np.min([np.roll(ends, k) for k in range(-2, 3)], axis=0)
         ways = [(float(h), 1.0) for h in headings] + [(float(h), -1.0) for h in headings]
         turns = np.array([abs(_turn_to(w, pose)) for w in ways])
         near_best = np.concatenate([open_m, open_m]) >= 0.9 * float(open_m.max())
