@@ -1301,6 +1301,16 @@ def test_a_robot_wedged_against_the_wall_it_faces_backs_up_instead_of_cycling_th
     assert not backing(keeper.command(pose)) and keeper.backoffs == 1
 
 
+def test_clearance_after_a_straight_drive_is_zero_through_a_wall_and_grows_away_from_it():
+    grid = OccupancyGrid.empty((0, 0, 4, 4), 0.1)
+    grid.log_odds[:] = -2.0
+    grid.log_odds[:, 25:] = 3.0  # a wall from x = 2.5
+    east, north, west = grid.clearance_after((2.0, 2.0), np.radians([0.0, 90.0, 180.0]), 1.0)
+    assert east == 0.0  # the line crosses the wall
+    assert north == pytest.approx(0.5, abs=0.06) and west == pytest.approx(1.5, abs=0.06)
+    assert grid.clearance_after((2.0, 2.0), np.radians([180.0]), 3.0)[0] == 0.0  # it would leave the grid
+
+
 def _drive(grid, pose, command, dt=1.0, radius=0.3, h=0.05):
     """Integrate a velocity command as the sim's base does: a substep that would bring an occupied cell's centre
     within the footprint is not taken (the robot only turns)."""
