@@ -68,13 +68,16 @@ class OccupancyGrid:
 
     def traversable(self, robot_radius: float, allow_unknown: bool = False) -> np.ndarray:
         """Cells whose centre is at least ``robot_radius`` from every occupied cell."""
+        s = self.state()
+        ok = self.wall_distance() >= robot_radius
+        return ok & ((s == FREE) | (allow_unknown & (s == UNKNOWN)))
+
+    def wall_distance(self) -> np.ndarray:
+        """Metres from each cell's centre to the nearest occupied cell's (0 on occupied cells)."""
         import cv2
 
-        s = self.state()
-        blocked = (s == OCCUPIED).astype(np.uint8)
-        dist = cv2.distanceTransform(1 - blocked, cv2.DIST_L2, 5) * self.resolution
-        ok = dist >= robot_radius
-        return ok & ((s == FREE) | (allow_unknown & (s == UNKNOWN)))
+        blocked = (self.log_odds >= self.occupied_above).astype(np.uint8)
+        return cv2.distanceTransform(1 - blocked, cv2.DIST_L2, 5) * self.resolution
 
     def window_around(self, xy, radius_m: float) -> tuple[slice, slice]:
         """Row and column slices of the square of cells within ``radius_m`` of the world point ``xy``."""
@@ -107,16 +110,14 @@ class OccupancyGrid:
         """For each world heading (rad), the distance (m) to the nearest occupied cell from the point
         ``distance_m`` along it from ``xy``; 0 where the straight line there crosses an occupied cell or leaves
         the grid. Unknown counts as not occupied."""
-        import cv2
-
         rs, cs = self.window_around(xy, distance_m + 1.0)
-        blocked = (self.log_odds[rs, cs] >= self.occupied_above).astype(np.uint8)
-        dist = cv2.distanceTransform(1 - blocked, cv2.DIST_L2, 5) * self.resolution
+        window = self.crop((rs, cs))
+        dist = window.wall_distance()
         steps = np.append(np.arange(0.0, distance_m, self.resolution / 2), distance_m)
         dirs = np.stack([np.cos(headings), np.sin(headings)], axis=1)
         pts = np.asarray(xy, float)[:2] + steps[None, :, None] * dirs[:, None, :]  # (headings, steps, 2)
         cells = self.to_cell(pts.reshape(-1, 2)) - (rs.start, cs.start)
-        ok = (cells[:, 0] >= 0) & (cells[:, 0] < dist.shape[0]) & (cells[:, 1] >= 0) & (cells[:, 1] < dist.shape[1])
+        ok = window.inside(cells)
         d = np.zeros(len(cells))
         d[ok] = dist[cells[ok, 0], cells[ok, 1]]
         d = d.reshape(len(headings), len(steps))
