@@ -254,6 +254,16 @@ class ControlSection(BaseModel):
         le=100,
         description="the walls within this of the next landmark's predicted place are where its sign would be",
     )
+    place_facade_m: float | None = Field(
+        None,
+        gt=0,
+        le=500,
+        description="a shop's place on the venue map lies in its block, and a large shop's far from its facade: "
+        "when no wall beside free space is mapped within subgoal_seen_radius_m of g's predicted place but one "
+        "is within this, and no frontier is nearer to g than that wall plus subgoal_seen_radius_m, g's walls "
+        "(run.subgoal_retire_seen, run.subgoal_facade_score) are those around that wall, the facade the robot "
+        "can look at (null: always around g, which a place deep in its block never lets be seen)",
+    )
     face_tolerance_deg: float = Field(
         10.0,
         gt=0,

@@ -93,6 +93,23 @@ class OccupancyGrid:
         centre, k = self.to_cell(np.asarray(xy, float)[:2][None])[0], int(math.ceil(radius_m / self.resolution))
         return cells[np.sum((cells - centre) ** 2, axis=1) <= k * k]
 
+    def nearest_frontage(self, xy, radius_m: float) -> tuple[np.ndarray, float] | None:
+        """The world point of the occupied cell beside a free one (a wall the robot can face) nearest to ``xy``
+        within ``radius_m``, and its distance (m); None when no such wall is mapped there."""
+        from scipy import ndimage
+
+        rs, cs = self.window_around(xy, radius_m)
+        lo = self.log_odds[rs, cs]
+        frontage = (lo >= self.occupied_above) & ndimage.binary_dilation(lo <= self.free_below, np.ones((3, 3), bool))
+        centre = self.to_cell(np.asarray(xy, float)[:2][None])[0] - (rs.start, cs.start)
+        k = int(math.ceil(radius_m / self.resolution))
+        cell = nearest_true_cell(frontage, centre, k)
+        if cell is None:
+            return None
+        world = self.to_world((cell + (rs.start, cs.start))[None])[0]
+        d = float(np.linalg.norm(world - np.asarray(xy, float)[:2]))
+        return (world, d) if d <= radius_m else None
+
     def toward_free(self, cell, radius_m: float = 0.5) -> np.ndarray | None:
         """World (x, y) direction from ``cell`` (row, col) to the mean of the free cells within ``radius_m``
         (a wall's outward normal, roughly); None when none is free or they balance out."""

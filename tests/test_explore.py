@@ -773,7 +773,7 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent._passed, agent._near_since, agent.retired = {}, {}, []
     agent._suspects, agent.restored, agent._facades = {}, [], (-math.inf, [])
     agent.coverage = CameraCoverage(agent.control.read_range_m)
-    agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1)
+    agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1, frontiers=[])
     agent.place_viewpoint_id = {lm.id: -1 - k for k, lm in enumerate(venue.landmarks)}
     agent.subgoal, agent.next_id = None, None
     return agent
@@ -951,6 +951,50 @@ def test_the_next_landmark_is_retired_once_its_place_is_seen_without_it_and_come
     paper = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None)
     paper.parts.mapper, paper.coverage = agent.parts.mapper, agent.coverage
     assert _subgoal(paper, "L1", {"L0", "L1"}, T, far, 512.0) == pytest.approx([20.0, 0.0])
+
+
+def test_a_place_deep_in_its_block_is_looked_for_at_the_facade_nearest_it_unless_a_frontier_leads_nearer():
+    from types import SimpleNamespace
+
+    from sigframe.types import CameraIntrinsics
+
+    grid, K = _corridor_grid(), CameraIntrinsics.from_hfov(640, 480, 70)  # walls at y = -3 and 3
+    wall, d = grid.nearest_frontage((20.0, 14.0), 20.0)
+    assert wall == pytest.approx([20.0, 3.0], abs=0.15) and d == pytest.approx(11.0, abs=0.15)
+    assert grid.nearest_frontage((20.0, 14.0), 8.0) is None  # no wall the robot can face within 8 m
+
+    venue, route, venue_xy = _line_venue()
+    T = Similarity2D(0.1, 0.0, (0.0, 14.0))  # L2 at (20, 14): 11 m into the block behind the wall at y = 3
+    far = Pose2D(2.0, 0.0, 0.0)
+    agents = {}
+    for reach in (None, 20.0):
+        agent = _bare_agent(venue, route, venue_xy, subgoal_retire_seen=0.6, subgoal_patience_s=None)
+        agent.control = agent.control.model_copy(update={"place_facade_m": reach})
+        agent.parts.mapper, agent.coverage = SimpleNamespace(grid=grid), CameraCoverage(8.0)
+        for x in (17.0, 20.0, 23.0):  # looked at the facade head-on
+            agent.coverage.observe(grid, _camera_at(x, 0.0, math.pi / 2), K)
+        agents[reach] = agent
+    # around g itself no wall is mapped: its place is never seen, g is held for good
+    assert _subgoal(agents[None], "L1", {"L0", "L1"}, T, far, 10.0) == pytest.approx([20.0, 14.0])
+    assert _subgoal(agents[None], "L1", {"L0", "L1"}, T, far, 11.0) == pytest.approx([20.0, 14.0])
+    # judged at the facade nearest to g, which was looked at without the sign read: on to L3
+    facade = agents[20.0]
+    assert facade._looked_for_at(np.array([20.0, 14.0])) == pytest.approx([20.0, 3.0], abs=0.15)
+    assert _subgoal(facade, "L1", {"L0", "L1"}, T, far, 10.0) == pytest.approx([20.0, 14.0])
+    assert _subgoal(facade, "L1", {"L0", "L1"}, T, far, 11.0) == pytest.approx([30.0, 14.0])
+    assert [name for _, name in facade.retired] == ["shop2"]
+    # a frontier nearer g than that wall (plus the seen radius): the way there is not known yet, g stays
+    ahead = _bare_agent(venue, route, venue_xy, subgoal_retire_seen=0.6, subgoal_patience_s=None)
+    ahead.control, ahead.parts.mapper, ahead.coverage = facade.control, facade.parts.mapper, facade.coverage
+    ahead.goals.frontiers = [Frontier((27.0, 12.0), 30.0)]
+    assert ahead._looked_for_at(np.array([20.0, 14.0])) == pytest.approx([20.0, 14.0])
+    assert _subgoal(ahead, "L1", {"L0", "L1"}, T, far, 11.0) == pytest.approx([20.0, 14.0])
+    # the viewpoints for g's unseen walls face that facade too
+    look = _bare_agent(venue, route, venue_xy, subgoal_facade_score=0.4)
+    look.control, look.parts.mapper = facade.control, facade.parts.mapper
+    look.subgoal = np.array([20.0, 14.0])
+    near = look._facade_viewpoints(0.0)
+    assert near and all(abs(v.pose.x - 20.0) < 5.0 and math.sin(v.pose.yaw) > 0.9 for v in near)
 
 
 def test_a_viewpoint_faces_the_wall_at_a_landmarks_predicted_place_and_g_is_retired_once_looked_at():

@@ -321,9 +321,9 @@ class SignageAgent:
                 near = max((math.exp(-0.5 * (np.linalg.norm(xy - p) / s) ** 2) for p, s in places), default=0.0)
                 out[vid] = Viewpoint(pose, run.facade_viewpoint_score * (1.0 + gain * near), vid)
         if run.subgoal_facade_score is not None and self.subgoal is not None:
-            radius = self.control.subgoal_seen_radius_m
-            cells = self.coverage.unseen_frontage(grid, grid.window_around(self.subgoal, radius))
-            cells = cells[np.linalg.norm(grid.to_world(cells) - self.subgoal, axis=1) <= radius]
+            radius, place = self.control.subgoal_seen_radius_m, self._looked_for_at(self.subgoal)
+            cells = self.coverage.unseen_frontage(grid, grid.window_around(place, radius))
+            cells = cells[np.linalg.norm(grid.to_world(cells) - place, axis=1) <= radius]
             for vid, pose in facade_viewpoints(grid, cells, run.viewpoint_distance_m, spacing):
                 out[vid] = Viewpoint(pose, max(run.subgoal_facade_score, out[vid].score if vid in out else 0.0), vid)
         self._facades = (t, list(out.values()))
@@ -459,13 +459,30 @@ class SignageAgent:
         return float(prediction_std([self.venue_xy[i] for i in self.anchors], self.venue_xy[lid], sigma)[0])
 
     def _place_seen(self, g: np.ndarray) -> bool:
-        """The walls around g were in the camera's view (run.subgoal_retire_seen; control's seen radius)."""
+        """The walls where g's sign would be were in the camera's view (run.subgoal_retire_seen; control's seen
+        radius)."""
         share = self.run.subgoal_retire_seen
         if share is None:
             return False
         c = self.control
-        walls, seen = self.coverage.seen_share(self.grid, g, c.subgoal_seen_radius_m)
+        walls, seen = self.coverage.seen_share(self.grid, self._looked_for_at(g), c.subgoal_seen_radius_m)
         return walls * self.grid.resolution >= c.subgoal_seen_min_walls_m and seen >= share
+
+    def _looked_for_at(self, g: np.ndarray) -> np.ndarray:
+        """Where the sign of a landmark the venue map puts at ``g`` is looked for: g, or, with
+        control.place_facade_m, the facade nearest to a g deep in its block that no frontier leads nearer to."""
+        c = self.control
+        walls_m = len(self.grid.occupied_within(g, c.subgoal_seen_radius_m)) * self.grid.resolution
+        if c.place_facade_m is None or walls_m >= c.subgoal_seen_min_walls_m:
+            return g
+        facade = self.grid.nearest_frontage(g, c.place_facade_m)
+        if facade is None:
+            return g
+        wall, d = facade
+        reach = d + c.subgoal_seen_radius_m
+        if any(math.dist(f.xy, g) < reach for f in self.goals.frontiers):
+            return g  # an unexplored way may lead nearer to g than that wall
+        return wall
 
     def _bring_back_mispredicted(self, T: Similarity2D, t: float) -> None:
         """A retired landmark comes back once the alignment puts it elsewhere than where it was looked for."""
