@@ -113,6 +113,17 @@ def test_next_after_skips_found_landmarks():
     assert route.next_after("L3", found={"L0", "L1", "L2"}) is None
 
 
+def test_a_replanned_route_goes_on_from_where_the_robot_entered_it_not_from_the_routes_far_end():
+    pts = [(x, 0) for x in range(0, 700, 100)]  # L0 ... L6 on a line
+    graph = build_topological_graph(venue_of(pts), 150)
+    fixed, replanned = plan_route(graph, start="L0"), plan_route(graph, start="L0", replan=True)
+    assert fixed.order == replanned.order == tuple(f"L{i}" for i in range(7))
+    # the robot entered the route at L4 and has found L5 and L6 since: the fixed route wraps to L0, 600 away
+    assert fixed.next_after("L6", found={"L4", "L5"}) == "L0"
+    assert replanned.next_after("L6", found={"L4", "L5"}) == "L3"
+    assert replanned.next_after("L3", found={"L0", "L1", "L2", "L4", "L5", "L6"}) is None
+
+
 def test_single_and_two_landmark_venues():
     g1 = build_topological_graph(venue_of([(0, 0)]), 150)
     assert plan_route(g1).order == ("L0",)

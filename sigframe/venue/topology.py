@@ -10,7 +10,8 @@ recognition candidates (Eq. 1).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import networkx as nx
 import numpy as np
@@ -74,28 +75,53 @@ class LandmarkRoute:
     order: tuple[str, ...]  # landmark ids, g_1 first
     length: float  # summed shortest-path distance along the graph, map units
     start: str | None  # the landmark the route was forced to start from, if any
+    # next_after plans the rest of the route again from the landmark just found (beyond the paper)
+    replan: bool = False
+    _rest: dict = field(default_factory=dict, compare=False, repr=False)  # (landmark, found) -> the next one
 
     def next_after(self, landmark_id: str, found: set[str] = frozenset()) -> str | None:
-        """The first route landmark after ``landmark_id`` that is not yet ``found``."""
+        """The landmark to look for after ``landmark_id``, skipping the ``found`` ones: the next one on the
+        route, or, with ``replan``, the first of the shortest open path from ``landmark_id`` over the rest
+        (a robot that enters the route midway need not finish one end before crossing to the other)."""
         if landmark_id not in self.order:
             raise VenueMapError(f"landmark {landmark_id!r} is not on the route")
+        if self.replan:
+            return self._first_of_rest(landmark_id, frozenset(found))
         k = self.order.index(landmark_id)
         for candidate in self.order[k + 1 :] + self.order[:k]:
             if candidate not in found and candidate != landmark_id:
                 return candidate
         return None
 
+    def _first_of_rest(self, landmark_id: str, found: frozenset[str]) -> str | None:
+        key = (landmark_id, found)
+        if key not in self._rest:
+            rest = [landmark_id] + [n for n in self.order if n not in found and n != landmark_id]
+            if len(rest) == 1:
+                self._rest[key] = None
+            else:
+                spl = self._path_lengths
+                dist = np.array([[spl[a][b] for b in rest] for a in rest], dtype=float)
+                self._rest[key] = rest[_open_path(dist, 0, seed=0)[1]]
+        return self._rest[key]
+
+    @cached_property
+    def _path_lengths(self) -> dict[str, dict[str, float]]:
+        return dict(nx.all_pairs_dijkstra_path_length(self.graph, weight="weight"))
+
 
 EXACT_ROUTE_MAX_LANDMARKS = 15
 
 
-def plan_route(graph: nx.Graph, start: str | None = None, seed: int = 0) -> LandmarkRoute:
+def plan_route(graph: nx.Graph, start: str | None = None, seed: int = 0, replan: bool = False) -> LandmarkRoute:
     """Open travelling-salesman path over all landmarks on the graph's shortest-path metric.
 
     With ``start`` the path begins there; without, both ends are free. Up to
     EXACT_ROUTE_MAX_LANDMARKS landmarks (the paper's venues have 4 and 9) the
     path is optimal (Held-Karp dynamic programming); beyond, networkx's
     simulated annealing refined by threshold accepting (seeded) gives it.
+    With ``replan`` the route's ``next_after`` plans the rest again from each
+    landmark found (see :class:`LandmarkRoute`).
     """
     nodes = list(graph.nodes)
     if start is not None and start not in graph:
@@ -105,13 +131,18 @@ def plan_route(graph: nx.Graph, start: str | None = None, seed: int = 0) -> Land
     spl = dict(nx.all_pairs_dijkstra_path_length(graph, weight="weight"))
     dist = np.array([[spl[a][b] for b in nodes] for a in nodes], dtype=float)
     s = nodes.index(start) if start is not None else None
-    if len(nodes) <= EXACT_ROUTE_MAX_LANDMARKS:
-        order = _held_karp_open_path(dist, s)
-    else:
-        order = _annealed_open_path(dist, s, seed)
+    order = _open_path(dist, s, seed)
     path = tuple(nodes[i] for i in order)
     length = float(sum(dist[a, b] for a, b in zip(order, order[1:])))
-    return LandmarkRoute(graph, path, length, start)
+    return LandmarkRoute(graph, path, length, start, replan)
+
+
+def _open_path(dist: np.ndarray, start: int | None, seed: int) -> list[int]:
+    """The shortest open path over all of ``dist``'s nodes (from ``start`` if given): exact up to
+    EXACT_ROUTE_MAX_LANDMARKS nodes, annealed beyond."""
+    if len(dist) <= EXACT_ROUTE_MAX_LANDMARKS:
+        return _held_karp_open_path(dist, start)
+    return _annealed_open_path(dist, start, seed)
 
 
 def _held_karp_open_path(dist: np.ndarray, start: int | None) -> list[int]:
