@@ -13,7 +13,9 @@ class Similarity2D:
     """world = scale * R(theta) @ map + t, with the residuals of the fit.
 
     ``covariance``: of (a, b, tx, ty) = (scale cos theta, scale sin theta, t), where the aligner knows it;
-    ``outliers``: indices of the correspondences the aligner judged false and left out."""
+    ``outliers``: indices of the correspondences the aligner judged false and left out; ``anchors``: world
+    (x, y) of the landmarks fitted, and ``distortion``: metres of error per metre from the nearest of them
+    that the venue map's smooth distortion adds to a place (see :meth:`position_std`)."""
 
     scale: float
     theta: float
@@ -22,14 +24,22 @@ class Similarity2D:
     rms: float = 0.0
     covariance: np.ndarray | None = field(default=None, compare=False, repr=False)
     outliers: tuple[int, ...] = ()
+    anchors: np.ndarray | None = field(default=None, compare=False, repr=False)
+    distortion: float = 0.0
 
     def position_std(self, map_xy: np.ndarray) -> np.ndarray:
         """Standard deviation (m, per axis) of where this similarity puts each venue point; inf without a
-        covariance."""
+        covariance. With ``distortion`` and ``anchors``, ``distortion`` times the place's distance to the
+        nearest anchor is added in quadrature: a venue map is a drawing distorted smoothly, so the fitted
+        landmarks' residuals say little about a place far from all of them."""
         q = np.atleast_2d(np.asarray(map_xy, float))
         if self.covariance is None:
             return np.full(len(q), np.inf)
-        return propagate_std(self.covariance, q)
+        std = propagate_std(self.covariance, q)
+        if self.distortion > 0 and self.anchors is not None and len(self.anchors):
+            far = np.min(np.linalg.norm(self.apply(q)[:, None, :] - self.anchors[None, :, :], axis=2), axis=1)
+            std = np.sqrt(std**2 + (self.distortion * far) ** 2)
+        return std
 
     def apply(self, xy: np.ndarray) -> np.ndarray:
         xy = np.atleast_2d(np.asarray(xy, dtype=float))

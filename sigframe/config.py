@@ -91,6 +91,14 @@ class RunSection(BaseModel):
         "of its predicted place has been in the camera's view (control.read_range_m) and no sign of it was "
         "read; it comes back when the alignment moves its place by more than that radius (null: never)",
     )
+    subgoal_retire_max_std_m: float | None = Field(
+        None,
+        gt=0,
+        le=1000,
+        description="retire g by its seen place (run.subgoal_retire_seen) only while the alignment puts it to "
+        "within this standard deviation (m): looking round a place says nothing of a landmark the map puts "
+        "there loosely; it is still passed over by run.subgoal_patience_s (null: whatever the deviation)",
+    )
     revisit_min_score: float | None = Field(
         None,
         ge=-1,

@@ -212,6 +212,48 @@ def test_the_kalman_alignment_converges_as_landmarks_arrive_and_drops_a_false_on
     assert REG.build("aligner", "kalman", landmark_sigma_m=2.0).fit(map_xy, bent, map_xy).outliers == ()
 
 
+def test_a_distorted_venue_maps_places_far_from_every_anchor_are_known_to_be_loose():
+    # four landmarks at a 100 m mall's corners fit the map; its middle is drawn 15 m off (a smooth bend)
+    map_xy = np.array([[0.0, 0.0], [1000.0, 0.0], [1000.0, 1000.0], [0.0, 1000.0], [500.0, 500.0]])
+    world = 0.1 * map_xy + np.array([[0, 0], [0, 0], [0, 0], [0, 0], [15.0, 0]])
+    plain = REG.build("aligner", "kalman").fit(map_xy[:4], world[:4], map_xy)
+    loose = REG.build("aligner", "kalman", distortion_per_m=0.2).fit(map_xy[:4], world[:4], map_xy)
+    err = float(np.linalg.norm(plain.apply(map_xy[4:])[0] - world[4]))
+    assert err == pytest.approx(15.0, abs=0.5)
+    std = float(plain.position_std(map_xy[4:])[0])
+    assert std < err / 5  # sure of a place it has 15 m wrong
+    far = float(loose.position_std(map_xy[4:])[0])
+    assert far == pytest.approx(math.hypot(std, 0.2 * math.hypot(50.0, 50.0)), rel=0.01)
+    assert far > err / 2  # the error is within two of its standard deviations
+    # at an anchor nothing is added
+    assert loose.position_std(map_xy[:1]) == pytest.approx(plain.position_std(map_xy[:1]))
+
+
+def test_a_loosely_placed_next_landmark_is_not_retired_by_looking_round_its_place():
+    from types import SimpleNamespace
+
+    from sigframe.types import CameraIntrinsics
+
+    venue, route, venue_xy = _line_venue()  # L2 predicted at (20, 0)
+    grid, K = _corridor_grid(), CameraIntrinsics.from_hfov(640, 480, 70)
+    anchors = np.array([[0.0, 0.0], [10.0, 0.0]])
+    coverage = CameraCoverage(8.0)
+    for yaw in np.linspace(0, 2 * math.pi, 8, endpoint=False):
+        coverage.observe(grid, _camera_at(18.0, 0.0, yaw), K)
+    far = Pose2D(2.0, 0.0, 0.0)
+    retired = {}
+    for distortion in (0.0, 0.5):  # L2 10 m from the nearest anchor: std about 0 or 5 m
+        T = Similarity2D(0.1, 0.0, (0.0, 0.0), covariance=np.eye(4) * 1e-8, anchors=anchors, distortion=distortion)
+        agent = _bare_agent(
+            venue, route, venue_xy, subgoal_retire_seen=0.6, subgoal_patience_s=None, subgoal_retire_max_std_m=3.0
+        )
+        agent.parts.mapper, agent.coverage = SimpleNamespace(grid=grid), coverage
+        _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.0)
+        retired[distortion] = [name for _, name in agent.retired]
+        assert agent.subgoal_std == pytest.approx(5.0 * (distortion > 0), abs=0.05)
+    assert retired == {0.0: ["shop2"], 0.5: []}
+
+
 def test_the_agent_forgets_a_landmark_the_alignment_judges_false():
     from types import SimpleNamespace
 

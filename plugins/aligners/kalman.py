@@ -62,6 +62,15 @@ class KalmanAligner(Aligner):
             4, ge=3, le=1000, description="landmarks that must agree before any other is judged false"
         )
         min_spread_m: float = Field(1.0, gt=0, le=1000, description="world landmarks closer than this are degenerate")
+        distortion_per_m: float = Field(
+            0.0,
+            ge=0,
+            le=2,
+            description="error a place's prediction gains per metre from the nearest fitted landmark, added to "
+            "the filter's standard deviation in quadrature: the landmarks' residuals say how well the map fits "
+            "where they are, not far from them (beyond the paper; 0: the filter's covariance alone, which "
+            "benchmarks/alignment_calibration.py finds 2.8x too confident on the suite, 0.2 about calibrated)",
+        )
 
     def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy=None, observed_xy=None) -> Similarity2D | None:
         p = self.params
@@ -90,7 +99,13 @@ class KalmanAligner(Aligner):
         if outliers:
             log.info("alignment: landmarks %s do not fit the others (false recognitions?)", list(outliers))
         return Similarity2D.from_linear(
-            x, inliers=agreeing, rms=float(np.sqrt(np.mean(err**2))), covariance=P, outliers=outliers
+            x,
+            inliers=agreeing,
+            rms=float(np.sqrt(np.mean(err**2))),
+            covariance=P,
+            outliers=outliers,
+            anchors=world_xy[kept],
+            distortion=p.distortion_per_m,
         )
 
     def _best_run(self, map_xy, world_xy, sigma: float, s0: float):

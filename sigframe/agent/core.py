@@ -412,7 +412,9 @@ class SignageAgent:
         recognising it (it comes back when the rest are found), and, with
         ``run.subgoal_retire_seen``, once the camera has looked at the walls
         there and read no sign of it (it comes back when the alignment moves its
-        place: the map said where it was wrongly). ``subgoal_std`` is how well the
+        place: the map said where it was wrongly; with
+        ``run.subgoal_retire_max_std_m``, only while the alignment places g
+        that well: a place 30 m off is not ruled out by looking 5 m round it). ``subgoal_std`` is how well the
         found landmarks pin g down (the planner may weigh Eq. 3 by it); with
         ``run.subgoal_max_std_m`` set, None while that is too loose.
         """
@@ -430,8 +432,10 @@ class SignageAgent:
         g = T.apply(self.venue_xy[nxt])[0]
         if not self.subgoals or self.subgoals[-1][1] != nxt:
             self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
+        self.subgoal_std = self._position_std(T, nxt)
         looked_at = self.place_viewpoint_id[nxt] in self.goals.visited
-        if looked_at or self._place_seen(g):
+        pinned = run.subgoal_retire_max_std_m is None or self.subgoal_std <= run.subgoal_retire_max_std_m
+        if looked_at or (pinned and self._place_seen(g)):
             how = "looked at from its predicted-place viewpoint" if looked_at else "seen"
             log.info("t=%.1f retiring landmark %s: its predicted place was %s and no sign of it read", t, nxt, how)
             self._passed[nxt] = g
@@ -445,7 +449,6 @@ class SignageAgent:
                 log.info("t=%.1f passing over landmark %s: not recognised near its predicted place", t, nxt)
                 self._passed[nxt] = None
                 self._near_since.pop(nxt)
-        self.subgoal_std = self._position_std(T, nxt)
         if run.subgoal_max_std_m is not None and self.subgoal_std > run.subgoal_max_std_m:
             return None
         return g

@@ -1,0 +1,98 @@
+"""Does the venue map's alignment know how wrong it is? Its predicted places against the true signs.
+
+    python benchmarks/alignment_calibration.py out/open-world/trials [out/open-world-dev/trials ...]
+        [--inflate 0 0.1 0.2 0.3]
+
+For every finished trial under the folders (simulated: the truth comes from the
+trial's world), the landmarks it recognised rightly are fitted in the order
+they were found, as the agent's aligner (the trial's config) fitted them: after
+each one from the second on, every landmark not found yet is predicted, and
+its error (to the nearest sign showing its name) is set against the standard
+deviation the alignment gives for it (``Similarity2D.position_std``). For a
+calibrated 2-D Gaussian, error / std has a median of 1.18 and 86% of errors
+lie within 2 std. ``--inflate a`` adds ``a`` x the distance from the
+predicted place to the nearest fitted landmark to that std (in quadrature): a
+venue map's distortion is smooth, so a place far from every anchor is off by
+more than the anchors' residuals say.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from sigframe.alignment import venue_to_right_handed
+from sigframe.config import load_config
+from sigframe.registry import Kind
+
+
+def predictions(trial: Path) -> list[tuple[str, float, float, float]]:
+    """(venue, error m, std m, distance to the nearest anchor m) of every prediction the trial's alignment made."""
+    cfg = load_config(trial / "config.resolved.yaml", ())
+    env = cfg.components[Kind.ENVIRONMENT].build()
+    try:
+        venue, world, robot = env.venue_map(), env.ground_truth().truth(), env.robot_spec()
+    finally:
+        env.close()
+    aligner = cfg.components[Kind.ALIGNER].build(robot)
+    recognitions = json.loads((trial / "trajectory.json").read_text(encoding="utf-8"))["recognitions"]
+    right = [r for r in recognitions if r["correct"]]
+    ids = [lm.id for lm in venue.landmarks]
+    map_xy = dict(
+        zip(ids, venue_to_right_handed(np.array([lm.position for lm in venue.landmarks], float), venue.frame))
+    )
+    signs = defaultdict(list)
+    for s in world.landmark_signs:
+        signs[s.text].append(s.centre[:2])
+    out = []
+    name = trial.parts[-3]
+    every = np.array(list(map_xy.values()))
+    for n in range(2, len(right) + 1):
+        anchors = right[:n]
+        world_xy = np.array([r["centroid"][:2] for r in anchors])
+        T = aligner.fit(np.array([map_xy[r["landmark_id"]] for r in anchors]), world_xy, every, world_xy)
+        if T is None or T.covariance is None:
+            continue
+        found = {r["landmark_id"] for r in anchors}
+        for lm in venue.landmarks:
+            if lm.id in found or lm.name not in signs:
+                continue
+            p = T.apply(map_xy[lm.id][None])[0]
+            err = float(np.min(np.linalg.norm(np.array(signs[lm.name]) - p, axis=1)))
+            std = float(T.position_std(map_xy[lm.id][None])[0])
+            out.append((name, err, std, float(np.min(np.linalg.norm(world_xy - p, axis=1)))))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("trials", nargs="+", type=Path, help="folders of finished trials (a sweep's OUT/trials)")
+    ap.add_argument("--inflate", type=float, nargs="+", default=[0.0, 0.1, 0.2, 0.3])
+    a = ap.parse_args()
+    rows = []
+    for root in a.trials:
+        for metrics in sorted(root.glob("**/metrics.json")):
+            rows += predictions(metrics.parent)
+    if not rows:
+        raise SystemExit(f"no finished trial with two right recognitions under {', '.join(map(str, a.trials))}")
+    by_venue = defaultdict(list)
+    for venue, *rest in rows:
+        by_venue[venue].append(rest)
+    print("| venue | predictions | median error (m) | median std (m) | inflate | median error / std | within 2 std |")
+    print("|---|---|---|---|---|---|---|")
+    for venue, vals in sorted(by_venue.items()) + [("all", [r[1:] for r in rows])]:
+        err, std, far = (np.array(v) for v in zip(*vals))
+        for k in a.inflate:
+            z = err / np.sqrt(std**2 + (k * far) ** 2)
+            print(
+                f"| {venue} | {len(err)} | {np.median(err):.1f} | {np.median(std):.1f} | {k:g} | "
+                f"{np.median(z):.2f} | {np.mean(z <= 2):.0%} |"
+            )
+
+
+if __name__ == "__main__":
+    main()
