@@ -475,8 +475,10 @@ class SignageAgent:
         """Where the sign of a landmark the venue map puts at ``g`` is looked for: g, or, with
         control.place_facade_m, the facade nearest to a g deep in its block that no frontier leads nearer to."""
         c = self.control
+        if c.place_facade_m is None:
+            return g
         walls_m = len(self.grid.occupied_within(g, c.subgoal_seen_radius_m)) * self.grid.resolution
-        if c.place_facade_m is None or walls_m >= c.subgoal_seen_min_walls_m:
+        if walls_m >= c.subgoal_seen_min_walls_m:
             return g
         facade = self.grid.nearest_frontage(g, c.place_facade_m)
         if facade is None:
