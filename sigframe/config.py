@@ -24,6 +24,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from .errors import ConfigError
+from .rectify import WallViewParams
 from .registry import ComponentInfo, ComponentRegistry, Kind, Params, default_registry
 from .types import RobotSpec
 
@@ -47,6 +48,12 @@ class RunSection(BaseModel):
     out_dir: Path | None = Field(None, description="where outputs go (the CLI's --out wins)")
     step_s: float = Field(1.0, gt=0, le=2.0, description="simulated seconds between observations (perception rate)")
     perception_period_s: float = Field(1.0, gt=0, le=60, description="simulated seconds between spotter runs")
+    wall_views: WallViewParams | None = Field(
+        None,
+        description="also spot the frame's walls seen askew, rectified from depth to a head-on view (sigframe/"
+        "rectify.py): a forward camera passes a corridor's signs 55 deg or more off their normal (null: the "
+        "camera's image only)",
+    )
     replan_s: float = Field(2.0, gt=0, le=60, description="fixed replanning period (paper: a fixed replan rate)")
     viewpoint_distance_m: float = Field(3.0, gt=0, le=20, description="viewpoints stand this far in front of a sign")
     viewpoint_min_score: float = Field(0.5, ge=-1, le=1, description="text instances scoring this much get a viewpoint")

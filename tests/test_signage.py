@@ -235,6 +235,18 @@ def test_nan_or_zero_depth_inside_a_region_is_skipped():
     assert fusion.skipped_no_depth == 2 and fusion.instances == []
 
 
+def test_a_sign_beyond_the_depth_range_is_not_placed_at_the_nearer_things_in_its_box():
+    obs = _obs(np.nan)
+    obs.depth[236:240, 300:340] = 12.0  # a pillar's edge: 40 of the inner half's 16 x 41 px have depth
+    far = REG.build("fusion", "ovir3d")
+    [inst] = far.integrate([_region(320, 240, [1, 0, 0])], obs)
+    assert inst.centroid[0] == pytest.approx(12.0, abs=0.1)  # placed at the pillar
+    ranged = REG.build("fusion", "ovir3d", min_depth_share=0.5)
+    assert ranged.integrate([_region(320, 240, [1, 0, 0])], obs) == [] and ranged.skipped_no_depth == 1
+    obs.depth[232:250, 300:342] = 12.0  # the sign's own depth
+    assert len(ranged.integrate([_region(320, 240, [1, 0, 0])], obs)) == 1
+
+
 # ---------------------------------------------------------------- bench
 
 

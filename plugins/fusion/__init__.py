@@ -21,11 +21,16 @@ CROP_MAX_SIDE = 256
 log = logging.getLogger(__name__)
 
 
-def region_centre_3d(region: TextRegion, obs: Observation, min_valid: int = 3) -> np.ndarray | None:
+def region_centre_3d(
+    region: TextRegion, obs: Observation, min_valid: int = 3, min_valid_share: float = 0.0
+) -> np.ndarray | None:
     """r^3D: the region's centre back-projected with the median valid depth inside it (world frame).
 
     None where the region has fewer than ``min_valid`` finite, positive depths
-    (NaN, zero or out-of-range depth, or a depth dropout).
+    (NaN, zero or out-of-range depth, or a depth dropout), or where they are
+    fewer than ``min_valid_share`` of its pixels: a sign beyond the depth
+    sensor's range has no depth of its own, and the few valid depths in its box
+    are of nearer things (a pillar, another sign) that would place it there.
     """
     if obs.depth is None:
         return None
@@ -37,7 +42,7 @@ def region_centre_3d(region: TextRegion, obs: Observation, min_valid: int = 3) -
     j0, j1 = int(np.clip(cx - hw, 0, w - 1)), int(np.clip(cx + hw, 0, w - 1)) + 1
     patch = obs.depth[i0:i1, j0:j1]
     valid = patch[np.isfinite(patch) & (patch > 0)]
-    if valid.size < min_valid:
+    if valid.size < max(min_valid, min_valid_share * patch.size):
         return None
     z = float(np.median(valid))
     K = obs.intrinsics
@@ -102,6 +107,13 @@ class Ovir3dFusion(Fusion):
         merge_every: int = Field(10, ge=1, le=10_000, description="frames between bank-wide merges")
         stale_s: float = Field(60.0, gt=0, le=86400, description="single-view instances older than this are dropped")
         min_region_px: float = Field(120.0, ge=0, le=1e6, description="regions smaller than this (px^2) are ignored")
+        min_depth_share: float = Field(
+            0.0,
+            ge=0,
+            le=1,
+            description="a region is placed only where at least this share of the inner half of its box has "
+            "depth: a sign beyond the sensor's range would be placed at the nearer things in front of it",
+        )
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)
@@ -126,7 +138,7 @@ class Ovir3dFusion(Fusion):
         for region in regions:
             if region.area < self.params.min_region_px:
                 continue
-            centre = region_centre_3d(region, obs)
+            centre = region_centre_3d(region, obs, min_valid_share=self.params.min_depth_share)
             if centre is None:
                 self.skipped_no_depth += 1
                 continue

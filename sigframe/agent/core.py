@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..alignment import Similarity2D, prediction_std, venue_to_right_handed
+from ..rectify import spot_with_wall_views
 from ..signage import SignageEntry, SignageMap, TextInstance, candidate_names
 from ..types import Frontier, Goal, Observation, PathCommand, Pose2D, RobotSpec, TextRegion, VelocityCommand, Viewpoint
 from .coverage import CameraCoverage
@@ -206,7 +207,10 @@ class SignageAgent:
             self._last_perception = obs.t
             if self._reads_coverage:
                 self.coverage.observe(self.grid, obs.world_T_camera, obs.intrinsics)
-            step.regions = self.parts.spotter.spot(obs.rgb)
+            if self.run.wall_views is None:
+                step.regions = self.parts.spotter.spot(obs.rgb)
+            else:
+                step.regions = spot_with_wall_views(self.parts.spotter, obs, self.run.wall_views)
             for inst in self.parts.fusion.integrate(step.regions, obs):
                 recognition = self._recognise(inst, obs.t)
                 if recognition is not None:

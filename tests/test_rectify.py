@@ -1,0 +1,112 @@
+"""Facade-rectified views (sigframe/rectify.py): walls fitted to depth, the plane homography, askew signs read."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sigframe import default_registry
+from sigframe.config import resolve_config
+from sigframe.errors import ConfigError, InputError
+from sigframe.rectify import WallViewParams, spot_with_wall_views, wall_planes, wall_view
+from sigframe.types import CameraIntrinsics, Observation, Pose2D
+
+REG = default_registry()
+K = CameraIntrinsics.from_hfov(640, 480, 70.5)
+
+
+def _camera(yaw: float, height: float = 1.1) -> np.ndarray:
+    """world_T_camera of a level camera at (0, 0, height) looking along ``yaw`` (optical axis: camera z)."""
+    T = np.eye(4)
+    T[:3, 0] = (math.sin(yaw), -math.cos(yaw), 0.0)
+    T[:3, 1] = (0.0, 0.0, -1.0)
+    T[:3, 2] = (math.cos(yaw), math.sin(yaw), 0.0)
+    T[:3, 3] = (0.0, 0.0, height)
+    return T
+
+
+def _frame(T: np.ndarray, planes: list[tuple[np.ndarray, float]]) -> Observation:
+    """The depth a camera at ``T`` sees of the planes n . x = d (world frame; the nearest hit per pixel)."""
+    jj, ii = np.meshgrid(np.arange(K.width) + 0.5, np.arange(K.height) + 0.5)
+    rays = np.stack([(jj - K.cx) / K.fx, (ii - K.cy) / K.fy, np.ones_like(jj)], axis=-1) @ T[:3, :3].T
+    depth = np.full(jj.shape, np.inf)
+    for n, d in planes:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (d - T[:3, 3] @ n) / (rays @ n)  # rays have unit depth: t is the depth along the optical axis
+        depth = np.where((t > 0) & (t < depth), t, depth)
+    depth = np.where(np.isfinite(depth), depth, np.nan).astype(np.float32)
+    rgb = np.full((K.height, K.width, 3), 128, np.uint8)
+    return Observation(0.0, Pose2D(0, 0, 0), rgb, depth, K, T, None, np.eye(4))
+
+
+FLOOR = (np.array([0.0, 0.0, 1.0]), 0.0)
+LEFT_WALL = (np.array([0.0, 1.0, 0.0]), 2.0)  # y = 2, along a corridor running in x
+
+
+def test_a_corridor_wall_passed_edge_on_is_fitted_and_a_wall_faced_head_on_is_left_to_the_camera():
+    obs = _frame(_camera(math.radians(15)), [FLOOR, LEFT_WALL])
+    [wall] = wall_planes(obs, WallViewParams())  # the floor is not a wall
+    assert np.allclose(wall.normal, (0, -1), atol=0.01)  # toward the camera
+    assert wall.origin[1] == pytest.approx(2.0, abs=0.02)
+    assert np.allclose(wall.along, (1, 0), atol=0.01)  # to the right of someone facing the wall (+y)
+    assert wall.incidence_deg > 55
+    assert wall.z[0] > 0.0 and wall.z[1] > 1.5
+    head_on = _frame(_camera(0.0), [FLOOR, (np.array([1.0, 0.0, 0.0]), 3.0)])
+    assert wall_planes(head_on, WallViewParams()) == []
+    assert len(wall_planes(head_on, WallViewParams(min_incidence_deg=0))) == 1
+
+
+def test_the_view_maps_a_point_of_the_wall_to_where_the_camera_sees_it():
+    T = _camera(math.radians(15))
+    obs = _frame(T, [FLOOR, LEFT_WALL])
+    wall = wall_planes(obs, WallViewParams())[0]
+    view, view_to_image, view_to_plane = wall_view(obs, wall, max_side_px=800)
+    assert max(view.shape[:2]) <= 800
+    point = np.array([5.0, 2.0, 1.6])  # on the wall
+    cam = np.linalg.inv(T) @ np.append(point, 1.0)
+    seen = np.array([K.fx * cam[0] / cam[2] + K.cx, K.fy * cam[1] / cam[2] + K.cy])
+    u = (point[:2] - wall.origin) @ wall.along
+    pixel = np.linalg.solve(view_to_plane, [u, point[2], 1.0])
+    mapped = view_to_image @ pixel
+    assert np.allclose(mapped[:2] / mapped[2], seen, atol=0.5)
+    above = np.linalg.solve(view_to_plane, [u, point[2] + 0.5, 1.0])
+    assert above[1] / above[2] < pixel[1] / pixel[2]  # world up is up in the view
+
+
+def test_wall_views_are_a_run_setting_with_checked_bounds():
+    cfg = resolve_config({"run": {"wall_views": {"max_walls": 1}}})
+    assert cfg.run.wall_views == WallViewParams(max_walls=1)
+    assert resolve_config({}).run.wall_views is None
+    with pytest.raises(ConfigError, match=r"run.wall_views.min_incidence_deg"):
+        resolve_config({"run": {"wall_views": {"min_incidence_deg": 95}}})
+
+
+@pytest.fixture(scope="module")
+def scene2():
+    env = REG.build("environment", "sim-mall", world={"source": "scene2", "layout": "landmarks-only", "pedestrians": 0})
+    env.reset(0)
+    yield env
+    env.close()
+
+
+def test_signs_passed_far_askew_are_read_on_the_rectified_walls(scene2):
+    spotter = REG.build("spotter", "ppocr")
+    camera = walls = views = 0
+    for sign in scene2.truth().landmark_signs:
+        if not sign.id.startswith("sign_"):
+            continue
+        for side in (1, -1):  # 75 deg off the normal, the camera turned 25 deg along the wall
+            try:
+                obs = scene2.set_pose(sign.viewing_pose(5.0, side * 75.0, yaw_offset=-side * math.radians(25)))
+            except InputError:
+                continue
+            views += 1
+            camera += sign.text in {r.text for r in spotter.spot(obs.rgb)}
+            found = spot_with_wall_views(spotter, obs, WallViewParams())
+            walls += sign.text in {r.text for r in found}
+            for r in found:  # in the camera's image, where fusion looks up their depth
+                assert (r.quad >= 0).all() and (r.quad[:, 0] < K.width).all() and (r.quad[:, 1] < K.height).all()
+    assert views >= 16
+    assert camera <= 3 and walls >= camera + 5, (camera, walls, views)
