@@ -77,6 +77,8 @@ class LandmarkRoute:
     start: str | None  # the landmark the route was forced to start from, if any
     # next_after plans the rest of the route again from the landmark just found (beyond the paper)
     replan: bool = False
+    seed: int = 0  # of the annealing beyond EXACT_ROUTE_MAX_LANDMARKS, for the replanned rest too
+    path_lengths: dict | None = field(default=None, compare=False, repr=False)  # the graph's metric, if known
     _rest: dict = field(default_factory=dict, compare=False, repr=False)  # (landmark, found) -> the next one
 
     def next_after(self, landmark_id: str, found: set[str] = frozenset()) -> str | None:
@@ -102,11 +104,13 @@ class LandmarkRoute:
             else:
                 spl = self._path_lengths
                 dist = np.array([[spl[a][b] for b in rest] for a in rest], dtype=float)
-                self._rest[key] = rest[_open_path(dist, 0, seed=0)[1]]
+                self._rest[key] = rest[_open_path(dist, 0, self.seed)[1]]
         return self._rest[key]
 
     @cached_property
     def _path_lengths(self) -> dict[str, dict[str, float]]:
+        if self.path_lengths is not None:
+            return self.path_lengths
         return dict(nx.all_pairs_dijkstra_path_length(self.graph, weight="weight"))
 
 
@@ -134,7 +138,7 @@ def plan_route(graph: nx.Graph, start: str | None = None, seed: int = 0, replan:
     order = _open_path(dist, s, seed)
     path = tuple(nodes[i] for i in order)
     length = float(sum(dist[a, b] for a, b in zip(order, order[1:])))
-    return LandmarkRoute(graph, path, length, start, replan)
+    return LandmarkRoute(graph, path, length, start, replan, seed, spl if replan else None)
 
 
 def _open_path(dist: np.ndarray, start: int | None, seed: int) -> list[int]:
