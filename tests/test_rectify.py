@@ -1,4 +1,6 @@
-"""Facade-rectified views (sigframe/rectify.py): walls fitted to depth, the plane homography, askew signs read."""
+"""Facade-rectified views (sigframe/rectify.py): walls fitted to depth, the plane homography, their settings.
+
+That the views read signs passed askew is tested on the simulated mall in test_signage.py."""
 
 from __future__ import annotations
 
@@ -7,13 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from sigframe import default_registry
 from sigframe.config import resolve_config
-from sigframe.errors import ConfigError, InputError
-from sigframe.rectify import WallViewParams, spot_with_wall_views, wall_planes, wall_view
+from sigframe.errors import ConfigError
+from sigframe.rectify import WallViewParams, wall_planes, wall_view
 from sigframe.types import CameraIntrinsics, Observation, Pose2D
 
-REG = default_registry()
 K = CameraIntrinsics.from_hfov(640, 480, 70.5)
 
 
@@ -81,32 +81,3 @@ def test_wall_views_are_a_run_setting_with_checked_bounds():
     assert resolve_config({}).run.wall_views is None
     with pytest.raises(ConfigError, match=r"run.wall_views.min_incidence_deg"):
         resolve_config({"run": {"wall_views": {"min_incidence_deg": 95}}})
-
-
-@pytest.fixture(scope="module")
-def scene2():
-    env = REG.build("environment", "sim-mall", world={"source": "scene2", "layout": "landmarks-only", "pedestrians": 0})
-    env.reset(0)
-    yield env
-    env.close()
-
-
-def test_signs_passed_far_askew_are_read_on_the_rectified_walls(scene2):
-    spotter = REG.build("spotter", "ppocr")
-    camera = walls = views = 0
-    for sign in scene2.truth().landmark_signs:
-        if not sign.id.startswith("sign_"):
-            continue
-        for side in (1, -1):  # 75 deg off the normal, the camera turned 25 deg along the wall
-            try:
-                obs = scene2.set_pose(sign.viewing_pose(5.0, side * 75.0, yaw_offset=-side * math.radians(25)))
-            except InputError:
-                continue
-            views += 1
-            camera += sign.text in {r.text for r in spotter.spot(obs.rgb)}
-            found = spot_with_wall_views(spotter, obs, WallViewParams())
-            walls += sign.text in {r.text for r in found}
-            for r in found:  # in the camera's image, where fusion looks up their depth
-                assert (r.quad >= 0).all() and (r.quad[:, 0] < K.width).all() and (r.quad[:, 1] < K.height).all()
-    assert views >= 16
-    assert camera <= 3 and walls >= camera + 5, (camera, walls, views)

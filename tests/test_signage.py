@@ -185,6 +185,28 @@ def test_diffusion_rr_with_the_papers_anytext_priors_on_simulated_scene2(spotter
     assert total >= 6 and hits / total >= 0.5, (hits, total)
 
 
+def test_signs_passed_far_askew_are_read_on_the_rectified_walls(spotter, scene2):
+    from sigframe.rectify import WallViewParams, spot_with_wall_views
+
+    camera = walls = views = 0
+    for sign in scene2.truth().landmark_signs:
+        if not sign.id.startswith("sign_"):
+            continue
+        for side in (1, -1):  # 75 deg off the normal, the camera turned 25 deg along the wall
+            try:
+                obs = scene2.set_pose(sign.viewing_pose(5.0, side * 75.0, yaw_offset=-side * math.radians(25)))
+            except InputError:
+                continue
+            views += 1
+            camera += sign.text in {r.text for r in spotter.spot(obs.rgb)}
+            found = spot_with_wall_views(spotter, obs, WallViewParams())
+            walls += sign.text in {r.text for r in found}
+            for r in found:  # in the camera's image, where fusion looks up their depth
+                assert (r.quad >= 0).all() and (r.quad[:, 0] < 640).all() and (r.quad[:, 1] < 480).all()
+    assert views >= 16
+    assert camera <= 3 and walls >= camera + 5, (camera, walls, views)
+
+
 # ---------------------------------------------------------------- fusion
 
 
