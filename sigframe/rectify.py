@@ -166,6 +166,10 @@ def _overlap(a: TextRegion, b: TextRegion) -> float:
     return inter / max(1e-6, min(a.area, b.area))
 
 
+def _confident_chars(region: TextRegion) -> float:
+    return len(region.text) * region.score
+
+
 def _incidence_deg(plane: WallPlane, u: float, cam: np.ndarray) -> float:
     """The angle between the camera's ray to the point ``u`` along ``plane`` and the plane's normal."""
     ray = plane.origin + u * plane.along - cam[:2]
@@ -177,8 +181,9 @@ def spot_with_wall_views(spotter, obs: Observation, p: WallViewParams, overlap: 
 
     A region of a view is kept where the camera saw it at least ``min_incidence_deg`` askew (nearer
     head-on the camera's image reads it as well); where it overlaps another region (``overlap`` of the
-    smaller box), the one the spotter read more confidently is kept: one sign seen twice would count
-    twice in fusion.
+    smaller box), the one whose reading has more confident characters (length x confidence, as the
+    arc reader judges) is kept: one sign seen twice would count twice in fusion, and a view that cuts
+    a sign at its wall's end reads a confident fragment ("Briol" of "Briol House").
     """
     regions = list(spotter.spot(obs.rgb))
     if obs.depth is None:
@@ -198,6 +203,6 @@ def spot_with_wall_views(spotter, obs: Observation, p: WallViewParams, overlap: 
                 continue
             mapped = replace(region, quad=quad)
             rivals = [r for r in regions if _overlap(r, mapped) >= overlap]
-            if all(mapped.score > r.score for r in rivals):
+            if all(_confident_chars(mapped) > _confident_chars(r) for r in rivals):
                 regions = [r for r in regions if not any(r is q for q in rivals)] + [mapped]
     return regions

@@ -81,3 +81,44 @@ def test_wall_views_are_a_run_setting_with_checked_bounds():
     assert resolve_config({}).run.wall_views is None
     with pytest.raises(ConfigError, match=r"run.wall_views.min_incidence_deg"):
         resolve_config({"run": {"wall_views": {"min_incidence_deg": 95}}})
+
+
+class _Spotter:
+    """Reads ``camera`` in the camera's image and ``view`` in any other (a rectified view), at fixed boxes."""
+
+    def __init__(self, camera_quad, camera, view_quad, view):
+        self.camera_quad, self.camera, self.view_quad, self.view = camera_quad, camera, view_quad, view
+
+    def spot(self, rgb):
+        from sigframe.types import TextRegion
+
+        if rgb.shape[:2] == (K.height, K.width):
+            quad, (text, score) = self.camera_quad, self.camera
+        else:
+            quad, (text, score) = self.view_quad, self.view
+        return [TextRegion(np.asarray(quad, np.float32), text, score, 0.9, np.ones(4, np.float32) / 2, None)]
+
+
+def test_a_view_keeps_the_reading_with_more_confident_characters_in_the_cameras_pixels():
+    from sigframe.rectify import spot_with_wall_views
+
+    obs = _frame(_camera(math.radians(15)), [FLOOR, LEFT_WALL])
+    params = WallViewParams()
+    wall = wall_planes(obs, params)[0]
+    _, view_to_image, view_to_plane = wall_view(obs, wall, params.max_side_px)
+    # a sign 6 m down the corridor (about 70 deg off its wall's normal), in the view and where the camera sees it
+    u = np.linalg.solve(view_to_plane, [(np.array([6.0, 2.0]) - wall.origin) @ wall.along, 2.0, 1.0])
+    c, r = u[:2] / u[2]
+    view_quad = np.array([[c - 40, r - 12], [c + 40, r - 12], [c + 40, r + 12], [c - 40, r + 12]])
+    seen = view_to_image @ np.column_stack([view_quad, np.ones(4)]).T
+    camera_quad = (seen[:2] / seen[2]).T
+    fragment = spot_with_wall_views(
+        _Spotter(camera_quad, ("Briol House", 0.91), view_quad, ("Briol", 1.0)), obs, params
+    )
+    assert [r.text for r in fragment] == ["Briol House"]  # 10 x 0.91 confident characters against 5 x 1.0
+    [read] = spot_with_wall_views(_Spotter(camera_quad, ("K", 0.3), view_quad, ("Krys", 0.98)), obs, params)
+    assert read.text == "Krys" and np.allclose(read.quad, camera_quad, atol=1.0)  # back in the camera's pixels
+    head_on = WallViewParams(min_incidence_deg=80)  # the sign is nearer its normal than that: the camera's stays
+    assert [
+        r.text for r in spot_with_wall_views(_Spotter(camera_quad, ("K", 0.3), view_quad, ("Krys", 0.98)), obs, head_on)
+    ] == ["K"]
