@@ -161,6 +161,11 @@ def test_robot_stops_at_walls_and_respects_speed_limit(scene1):
     pose = scene1.true_pose()
     assert scene1.world.clearance(pose.x, pose.y) >= 0.3
     assert obs.meta["bumped"]
+    # the body stops at the wall's face, not in the wall: the LiDAR at its centre sees the wall it
+    # touches at a range the mapper keeps (beyond 0.2 m), so the map learns the wall
+    hits = scene1.world.lidar_scan(pose)
+    level = np.abs(hits[:, 2]) < 0.3
+    assert np.hypot(hits[level, 0], hits[level, 1]).min() >= 0.28
 
 
 def test_path_command_reaches_a_waypoint(scene1):
@@ -225,7 +230,7 @@ def test_sign_fonts_are_disjoint_from_prior_fonts():
 
 def test_start_pose_inside_a_wall(scene1):
     env = SimMall(SimMall.Params(world={"source": "scene1", "pedestrians": 0}, robot={"start": (1000.0, 0.0, 0.0)}))
-    with pytest.raises(InputError, match=r"robot.start: \(1000, 0\) is outside the walkable space"):
+    with pytest.raises(InputError, match=r"robot.start: \(1000, 0\) is in a wall or outside the walkable space"):
         env.reset(0)
 
 

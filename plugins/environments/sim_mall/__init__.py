@@ -252,7 +252,7 @@ class SimMall(Environment):
             pose = Pose2D(*start)
             gap = self.world.clearance(pose.x, pose.y)
             if gap < self.params.robot.radius_m:
-                where = "outside the walkable space" if gap < 0 else f"{gap:.2f} m from a wall"
+                where = "in a wall or outside the walkable space" if gap < 0 else f"{gap:.2f} m from a wall"
                 raise InputError(
                     f"environment.params.robot.start: ({pose.x:g}, {pose.y:g}) is {where}; "
                     f"the robot needs {self.params.robot.radius_m} m of clearance"

@@ -30,6 +30,9 @@ log = logging.getLogger(__name__)
 WALL_HEIGHT = 4.5
 WALL_THICKNESS = 0.2
 SIGN_OFFSET = 0.22  # sign panels stand this far off the wall's centre line (its face is at 0.1)
+# The walls stand on the walkable outline; what the robot can touch is their face, 0.1 m in, or a
+# shopfront's facade, 0.15 m in: collisions are checked against this, not against the outline.
+FACE_INSET = WALL_THICKNESS / 2 + 0.05
 ROBOT_GROUP = 3  # geom group hidden from the robot's own camera
 
 
@@ -484,7 +487,7 @@ class MallWorld:
         return np.array([p.position(t)[:2] for p in self.pedestrians]).reshape(-1, 2)
 
     def clearance(self, x: float, y: float) -> float:
-        """Distance (m) from (x, y) to the nearest wall; negative outside the walkable space."""
+        """Distance (m) from (x, y) to the nearest wall's face; negative in a wall or outside the walkable space."""
         return self._clearance.at(x, y)
 
     def free_for_robot(self, x: float, y: float, t: float) -> bool:
@@ -563,7 +566,7 @@ def _lidar_directions(s: SensorSpec) -> np.ndarray:
 
 
 class _ClearanceGrid:
-    """Distance to the nearest wall on a grid over the walkable space (for collision checks)."""
+    """Distance to the nearest wall face on a grid over the walkable space (for collision checks)."""
 
     def __init__(self, plan: FloorPlan, resolution: float) -> None:
         import cv2
@@ -589,7 +592,7 @@ class _ClearanceGrid:
         j = int(round((x - self.origin[0]) / self.res))
         if 0 <= i < self.dist.shape[0] and 0 <= j < self.dist.shape[1]:
             d = float(self.dist[i, j])
-            return d if d > 0 else -1.0
+            return d - FACE_INSET if d > 0 else -1.0
         return -1.0
 
 
