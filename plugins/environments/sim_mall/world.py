@@ -30,9 +30,6 @@ log = logging.getLogger(__name__)
 WALL_HEIGHT = 4.5
 WALL_THICKNESS = 0.2
 SIGN_OFFSET = 0.22  # sign panels stand this far off the wall's centre line (its face is at 0.1)
-# The walls stand on the walkable outline; what the robot can touch is their face, 0.1 m in, or a
-# shopfront's facade, 0.15 m in: collisions are checked against this, not against the outline.
-FACE_INSET = WALL_THICKNESS / 2 + 0.05
 ROBOT_GROUP = 3  # geom group hidden from the robot's own camera
 
 
@@ -208,6 +205,9 @@ class MallWorld:
         self.robot_mocap = self.model.body_mocapid[self.robot_body]
         self.ped_mocap = [self.model.body_mocapid[self.model.body(f"ped{k}").id] for k in range(len(self.pedestrians))]
         self.camera_id = self.model.camera("rgbd").id
+        mujoco.mj_kinematics(self.model, self.data)
+        robot_top = max(0.5, sensors.camera_height, sensors.lidar_height) + 0.1
+        self._clearance = _ClearanceGrid(plan, self.model, self.data, resolution=0.05, robot_top=robot_top)
         self.intrinsics = CameraIntrinsics.from_hfov(sensors.width, sensors.height, sensors.hfov_deg)
         self._geom_to_sign = {}
         for sid, names in self._sign_geoms.items():
@@ -222,7 +222,6 @@ class MallWorld:
             signs=tuple(self.signs),
             attribution=plan.attribution,
         )
-        self._clearance = _ClearanceGrid(plan, resolution=0.05)
         self._renderer: _Renderer | None = None
         self._lidar_dirs = _lidar_directions(sensors)
 
@@ -487,7 +486,8 @@ class MallWorld:
         return np.array([p.position(t)[:2] for p in self.pedestrians]).reshape(-1, 2)
 
     def clearance(self, x: float, y: float) -> float:
-        """Distance (m) from (x, y) to the nearest wall's face; negative in a wall or outside the walkable space."""
+        """Distance (m) from (x, y) to the nearest thing the robot's body can touch (a wall's or a shopfront's
+        face); negative in one or outside the walkable space."""
         return self._clearance.at(x, y)
 
     def free_for_robot(self, x: float, y: float, t: float) -> bool:
@@ -566,33 +566,48 @@ def _lidar_directions(s: SensorSpec) -> np.ndarray:
 
 
 class _ClearanceGrid:
-    """Distance to the nearest wall face on a grid over the walkable space (for collision checks)."""
+    """Distance to the nearest obstacle on a grid over the walkable space (for collision checks).
 
-    def __init__(self, plan: FloorPlan, resolution: float) -> None:
+    The obstacles are the world's static geoms as built (walls with their ends, shopfronts), every one that
+    reaches below the robot's top, not the walkable outline: the LiDAR sees those, and a robot kept from
+    the outline alone sank its body into a wall, nearer to it than the LiDAR's minimum range."""
+
+    def __init__(self, plan: FloorPlan, model, data, resolution: float, robot_top: float) -> None:
         import cv2
 
+        mujoco = _mujoco()
         x0, y0, x1, y1 = plan.bounds
         self.origin = (x0 - 1.0, y0 - 1.0)
         self.res = resolution
         w = int(math.ceil((x1 - x0 + 2) / resolution))
         h = int(math.ceil((y1 - y0 + 2) / resolution))
-        mask = np.zeros((h, w), np.uint8)
 
-        def px(ring):
-            pts = np.array(ring.coords)
-            return np.round((pts - self.origin) / resolution).astype(np.int32)
+        def px(points) -> np.ndarray:
+            return np.round((np.asarray(points)[:, :2] - self.origin) / resolution).astype(np.int32)
 
-        cv2.fillPoly(mask, [px(plan.walkable.exterior)], 1)
+        free = np.zeros((h, w), np.uint8)
+        cv2.fillPoly(free, [px(plan.walkable.exterior.coords)], 1)
         for ring in plan.walkable.interiors:
-            cv2.fillPoly(mask, [px(ring)], 0)
-        self.dist = cv2.distanceTransform(mask, cv2.DIST_L2, 5) * resolution
+            cv2.fillPoly(free, [px(ring.coords)], 0)
+        unit = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+        for g in range(model.ngeom):
+            if model.geom_bodyid[g] != 0 or model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
+                continue  # moving bodies (robot, people) are checked apart; the floor is under everyone
+            centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+            corners = data.geom_xpos[g] + (centre + unit * half) @ data.geom_xmat[g].reshape(3, 3).T
+            if corners[:, 2].min() >= robot_top or corners[:, 2].max() <= 0.0:
+                continue  # signs overhead, the ceiling
+            hull = cv2.convexHull(px(corners))
+            cv2.fillConvexPoly(free, hull, 0)
+            cv2.polylines(free, [hull], True, 0)  # a facade thinner than a cell still blocks its cells
+        self.dist = cv2.distanceTransform(free, cv2.DIST_L2, 5) * resolution
 
     def at(self, x: float, y: float) -> float:
         i = int(round((y - self.origin[1]) / self.res))
         j = int(round((x - self.origin[0]) / self.res))
         if 0 <= i < self.dist.shape[0] and 0 <= j < self.dist.shape[1]:
             d = float(self.dist[i, j])
-            return d - FACE_INSET if d > 0 else -1.0
+            return d if d > 0 else -1.0
         return -1.0
 
 
