@@ -168,6 +168,28 @@ def test_robot_stops_at_walls_and_respects_speed_limit(scene1):
     assert np.hypot(hits[level, 0], hits[level, 1]).min() >= 0.28
 
 
+def test_where_the_robot_may_stand_next_to_a_wall_the_lidar_sees_that_wall_no_nearer_than_its_radius():
+    """Collisions are checked against what stands (a wall box runs past its segment's end; the outline is
+    simplified when the walls are built), not against the walkable outline: Grand'Place k9, start 0, put a
+    wall's end 0.24 m from a robot the clearance grid placed 0.31 m from the outline, and it was trapped."""
+    osm = {"source": "osm", "osm_path": str(VENUES / "caserne.geojson"), "osm_level": "0"}
+    env = make_env(world=osm, venue_map={"source": "generated"})
+    try:
+        env.reset(0)
+        world, rng = env.world, np.random.default_rng(0)
+        x0, y0, x1, y1 = env.plan.walkable.bounds
+        nearest = []
+        while len(nearest) < 60:
+            x, y = rng.uniform(x0, x1), rng.uniform(y0, y1)
+            if 0.3 <= world.clearance(x, y) < 0.36:  # as near a wall as the body may come
+                hits = world.lidar_scan(Pose2D(x, y, 0.0))
+                level = np.abs(hits[:, 2]) < 0.3
+                nearest.append(float(np.hypot(hits[level, 0], hits[level, 1]).min()))
+        assert min(nearest) >= 0.27, sorted(nearest)[:5]
+    finally:
+        env.close()
+
+
 def test_path_command_reaches_a_waypoint(scene1):
     scene1.reset(0)
     p = scene1.true_pose()
