@@ -116,9 +116,8 @@ def test_a_view_keeps_the_reading_with_more_confident_characters_in_the_cameras_
         _Spotter(camera_quad, ("Briol House", 0.91), view_quad, ("Briol", 1.0)), obs, params
     )
     assert [r.text for r in fragment] == ["Briol House"]  # 10 x 0.91 confident characters against 5 x 1.0
-    [read] = spot_with_wall_views(_Spotter(camera_quad, ("K", 0.3), view_quad, ("Krys", 0.98)), obs, params)
+    k_or_krys = _Spotter(camera_quad, ("K", 0.3), view_quad, ("Krys", 0.98))
+    [read] = spot_with_wall_views(k_or_krys, obs, params)
     assert read.text == "Krys" and np.allclose(read.quad, camera_quad, atol=1.0)  # back in the camera's pixels
     head_on = WallViewParams(min_incidence_deg=80)  # the sign is nearer its normal than that: the camera's stays
-    assert [
-        r.text for r in spot_with_wall_views(_Spotter(camera_quad, ("K", 0.3), view_quad, ("Krys", 0.98)), obs, head_on)
-    ] == ["K"]
+    assert [r.text for r in spot_with_wall_views(k_or_krys, obs, head_on)] == ["K"]

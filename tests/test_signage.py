@@ -202,7 +202,8 @@ def test_signs_passed_far_askew_are_read_on_the_rectified_walls(spotter, scene2)
             found = spot_with_wall_views(spotter, obs, WallViewParams())
             walls += sign.text in {r.text for r in found}
             for r in found:  # in the camera's image, where fusion looks up their depth
-                assert (r.quad >= 0).all() and (r.quad[:, 0] < 640).all() and (r.quad[:, 1] < 480).all()
+                k = obs.intrinsics
+                assert (r.quad >= 0).all() and (r.quad[:, 0] < k.width).all() and (r.quad[:, 1] < k.height).all()
     assert views >= 16
     assert camera <= 3 and walls >= camera + 5, (camera, walls, views)
 

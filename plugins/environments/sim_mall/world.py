@@ -31,6 +31,7 @@ WALL_HEIGHT = 4.5
 WALL_THICKNESS = 0.2
 SIGN_OFFSET = 0.22  # sign panels stand this far off the wall's centre line (its face is at 0.1)
 ROBOT_GROUP = 3  # geom group hidden from the robot's own camera
+ROBOT_BASE_HEIGHT = 0.5
 
 
 def _mujoco():
@@ -183,8 +184,8 @@ class MallWorld:
         robot.add_geom(
             name="robot_base",
             type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-            size=[robot_radius, 0.25, 0],
-            pos=[0, 0, 0.25],
+            size=[robot_radius, ROBOT_BASE_HEIGHT / 2, 0],
+            pos=[0, 0, ROBOT_BASE_HEIGHT / 2],
             rgba=[0.2, 0.2, 0.2, 1],
             group=ROBOT_GROUP,
         )
@@ -206,7 +207,7 @@ class MallWorld:
         self.ped_mocap = [self.model.body_mocapid[self.model.body(f"ped{k}").id] for k in range(len(self.pedestrians))]
         self.camera_id = self.model.camera("rgbd").id
         mujoco.mj_kinematics(self.model, self.data)
-        robot_top = max(0.5, sensors.camera_height, sensors.lidar_height) + 0.1
+        robot_top = max(ROBOT_BASE_HEIGHT, sensors.camera_height, sensors.lidar_height) + 0.1  # and its mounts
         self._clearance = _ClearanceGrid(plan, self.model, self.data, resolution=0.05, robot_top=robot_top)
         self.intrinsics = CameraIntrinsics.from_hfov(sensors.width, sensors.height, sensors.hfov_deg)
         self._geom_to_sign = {}
