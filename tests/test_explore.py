@@ -1441,6 +1441,47 @@ def test_a_robot_pressed_into_a_corner_backs_off_along_the_most_open_way_not_int
             assert moved >= moved_at_least and pose.x < start.x and pose.y > start.y
 
 
+def test_a_robot_touching_a_wall_drives_to_where_its_path_begins_before_following_it():
+    """Grand'Place k9 (ours-open-world-calibrated, start 0, seed 0): the robot touched a wall ending 0.3 m
+    ahead of it, its goal past the wall's end. The planner began the path at the nearest cell the path radius
+    allows, and the sim's follower, looking 0.8 m ahead along it, cut the corner into the wall: bumped, goal
+    set aside, no frontier left near, turning in place until it came back, 182 s lost in the episode."""
+    from sigframe.types import VelocityCommand
+    from sigframe_plugins.environments.sim_mall import _pure_pursuit
+
+    grid = OccupancyGrid.empty((0, 0, 10, 8), 0.1)
+    lo = grid.log_odds
+    lo[:] = -2.0
+    lo[30:32, :50] = 3.0  # a wall along y = 3, ending at x = 5 ...
+    lo[32:, :50] = 0.0  # ... with a shop behind it, unseen
+    lo[65:, 50:] = 0.0  # unknown past y = 6.5, east of its end: the frontier is to the north-east
+    lo[:2, :] = lo[:, :2] = lo[:, 98:] = 3.0
+    walls = grid.to_world(np.argwhere(lo >= grid.occupied_above))
+
+    def drive(pose, command, dt=1.0, h=0.05):  # the sim's base and follower, the map's walls as its walls
+        x, y, yaw, bumped = pose.x, pose.y, pose.yaw, False
+        for _ in range(int(round(dt / h))):
+            if isinstance(command, VelocityCommand):
+                v, w = command.v, command.omega
+            else:
+                v, w = _pure_pursuit(Pose2D(x, y, yaw), command.waypoints, 0.8, 1.0)
+            yaw += w * h
+            nx, ny = x + v * h * math.cos(yaw), y + v * h * math.sin(yaw)
+            if np.min(np.hypot(walls[:, 0] - nx, walls[:, 1] - ny)) >= 0.3:
+                x, y = nx, ny
+            else:
+                bumped = True
+        return Pose2D(x, y, yaw), bumped
+
+    pose, bumped = Pose2D(4.7, 2.745, math.radians(45)), False  # 0.31 m from the wall's cells: touching
+    keeper, bumps = _keeper(backoff_after_bumps=6, backoff_heading="open"), 0
+    for t in np.arange(0.0, 8.0, 1.0):
+        keeper.update(grid, pose, t, bumped, [], None)
+        pose, bumped = drive(pose, keeper.command(pose))
+        bumps += bumped
+    assert bumps == 0 and pose.y > 4.0 and pose.x > 5.0  # round the wall's end, on its way north
+
+
 def test_explored_waits_one_replanning_for_the_viewpoints_offered_once_no_frontier_is_left():
     grid = OccupancyGrid.empty((0, 0, 10, 10), 0.1)  # a closed room: nothing left to explore
     grid.log_odds[:] = -2.0

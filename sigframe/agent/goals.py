@@ -73,6 +73,10 @@ class GoalKeeper:
     replanned: bool = False  # at the last update
     _reached_now: bool = False  # the goal was reached at this step's pose (the command turns to face it)
     _reached_at: tuple[Goal, float] | None = None  # the viewpoint goal being faced, and since when
+    # where the path begins when the planner had to start it away from the robot (the robot nearer a wall than
+    # the path radius), and how near counts as there; None: the path begins where the robot is
+    _entry: tuple[float, float] | None = None
+    _entry_tolerance_m: float = 0.0
 
     @property
     def path_radius(self) -> float:
@@ -142,6 +146,12 @@ class GoalKeeper:
             err = (self.goal.yaw - pose.yaw + math.pi) % (2 * math.pi) - math.pi
             omega = self.robot.omega_max
             return VelocityCommand(0.0, float(np.clip(err / self.run.step_s, -omega, omega)))
+        if self._entry is not None:
+            if math.dist(self._entry, (pose.x, pose.y)) > self._entry_tolerance_m:
+                # straight to where the path begins first: a follower looking ahead along the path from a robot
+                # touching a wall cuts the corner into that wall and stays blocked (no forward heading is free)
+                return PathCommand(((pose.x, pose.y), self._entry))
+            self._entry = None
         return PathCommand(tuple(self.path))
 
     # ------------------------------------------------------------ the steps of update
@@ -264,6 +274,10 @@ class GoalKeeper:
             self.tight_paths += 1
             self.path = self.path_planner.plan(grid, start, self.goal.xy, self.robot.radius_m + tight)
         self.goals_log.append((t, self.goal.kind, self.goal.xy[0], self.goal.xy[1], self.goal.ref))
+        # a path begun more than a cell away: the planner moved its start off a robot too near a wall
+        self._entry_tolerance_m = 1.5 * grid.resolution
+        far = self.path is not None and math.dist(self.path[0], start) > self._entry_tolerance_m
+        self._entry = self.path[0] if far else None
         if self.path is None:
             if self._failures == 0:
                 self._failing_since = t
