@@ -111,12 +111,15 @@ def test_the_surplus_is_the_share_of_the_reading_beyond_a_name_it_holds():
     assert surplus_text(read("Caféxyz"), "Cafe") == pytest.approx(3 / 7)  # accents aside
     assert surplus_text(read("Bamboo Kitchen"), "Bam") == pytest.approx(9 / 12)  # "bambokitchen"
     assert surplus_text(read(), "Zara") == 0.0
-    # An episode's fused instance of the sign 楠天軒 (scene2 mall, start 1, seed 2, at 303 s): the fragment
-    # "天" and "天所", of the name's length and not it, show nothing beyond the name and are left out
+    # An episode's fused instances of the sign 楠天軒 (scene2 mall, start 1, seed 2, at 303 s and 318 s):
+    # the fragments, "天所" (the name's length, not it) and "No Smoking 禁止吸煙" (another sign's text merged
+    # in) show nothing beyond the name; the misreads that hold half of it count half
     texts = (("天", 0.997), ("楠天軒", 0.865), ("精天轩", 0.864), ("天所", 0.640), ("州天桥", 0.605))
-    surplus = (0.865 + (0.864 + 0.605) / 2) / 3 / (0.865 + 0.864 + 0.605)
+    surplus = (0.865 / 3 + (0.864 + 0.605) / 2 / 6) / (0.865 + (0.864 + 0.605) / 2)
     assert surplus_text(TextEvidence(np.zeros(2), None, texts), "楠天") == pytest.approx(surplus)
     assert surplus > 0.2
+    texts = (("楠", 1.0), ("楠天軒", 1.0), ("天", 0.997), ("楠", 0.980), ("No Smoking 禁止吸煙", 0.973))
+    assert surplus_text(TextEvidence(np.zeros(2), None, texts), "楠天") == pytest.approx(1 / 3)
     # the landmark's own sign, read whole and in fragments, has none
     own = TextEvidence(np.zeros(2), None, (("楠天", 0.9), ("天", 0.99), ("楠", 0.9), ("楠夭", 0.8)))
     assert surplus_text(own, "楠天") == 0.0

@@ -202,13 +202,14 @@ def _string_similarity(evidence: TextEvidence, name: str) -> float:
 def surplus_text(evidence: TextEvidence, name: str) -> float:
     """How much of the readings is text beyond ``name`` where they hold it: for a reading t of the name n
     (normalised as for edit similarity, runs of one character counted once), (|t| - |n|) / |t| times how well
-    n appears within t (rapidfuzz's partial ratio); the mean over the readings that show n's line, weighted
-    by their confidence. "Zara Home" for the name "Zara" gives 0.5; "Zara", a misread "Zaro" and a stutter
-    "ZZara" (the spotter reading a glyph twice, as it does large CJK ones) give 0.
+    n appears within t (rapidfuzz's partial ratio, "held"); the mean over the readings that show n's line,
+    weighted by their confidence times held. "Zara Home" for the name "Zara" gives 0.5; "Zara", a misread
+    "Zaro" and a stutter "ZZara" (the spotter reading a glyph twice, as it does large CJK ones) give 0.
 
-    A reading longer than n shows its line, and so does one of n's length that is n (``HOLD_MIN`` of it or
-    more). The others say nothing about what follows the name: a fragment ("天" of the sign 楠天軒, seen cut
-    at a view's edge) or another text of n's length. Counted as no surplus, they diluted the mean of a fused
+    A reading longer than n shows its line as far as it holds n, and one of n's length does when it is n
+    (``HOLD_MIN`` of it or more). The others say nothing about what follows the name: a fragment ("天" of
+    the sign 楠天軒, seen cut at a view's edge), another text of n's length, or another sign's text merged
+    into the instance ("No Smoking 禁止吸煙"). Counted as no surplus, they diluted the mean of a fused
     instance's readings below the limit, and 楠天 was taken on 楠天軒's sign. One reading's surplus is as
     before: a reading left out had none."""
     target = _single_runs(_normalise(name))
@@ -216,11 +217,10 @@ def surplus_text(evidence: TextEvidence, name: str) -> float:
     for text, conf in evidence.texts:
         t, c = _single_runs(_normalise(text)), max(float(conf), 1e-6)
         held = fuzz.partial_ratio(target, t) / 100.0 if target else 0.0
-        if len(t) > len(target):
-            total += c * (len(t) - len(target)) / len(t) * held
-        elif len(t) < len(target) or held < HOLD_MIN:
+        if len(t) < len(target) or (len(t) == len(target) and held < HOLD_MIN):
             continue
-        weight += c
+        total += c * held * (len(t) - len(target)) / len(t) * held
+        weight += c * held
     return total / weight if weight else 0.0
 
 
