@@ -199,6 +199,10 @@ def _string_similarity(evidence: TextEvidence, name: str) -> float:
     return max((Levenshtein.normalized_similarity(_normalise(t), target) for t, _ in evidence.texts), default=0.0)
 
 
+# How much of a name a reading of its length must hold to be the name (a fifth misread at most).
+HOLD_MIN = 0.8
+
+
 def surplus_text(evidence: TextEvidence, name: str) -> float:
     """How much of the readings is text beyond ``name`` where they hold it: for a reading t of the name n
     (normalised as for edit similarity, runs of one character counted once), (|t| - |n|) / |t| times how well
@@ -207,25 +211,26 @@ def surplus_text(evidence: TextEvidence, name: str) -> float:
     "Zaro" and a stutter "ZZara" (the spotter reading a glyph twice, as it does large CJK ones) give 0.
 
     A reading longer than n shows its line as far as it holds n, and one of n's length does when it is n
-    (``HOLD_MIN`` of it or more). The others say nothing about what follows the name: a fragment ("天" of
-    the sign 楠天軒, seen cut at a view's edge), another text of n's length, or another sign's text merged
-    into the instance ("No Smoking 禁止吸煙"). Counted as no surplus, they diluted the mean of a fused
-    instance's readings below the limit, and 楠天 was taken on 楠天軒's sign. One reading's surplus is as
-    before: a reading left out had none."""
+    (``HOLD_MIN`` of it or more). The others say nothing about what follows the name and are left out: a
+    fragment ("天" of the sign 楠天軒, seen cut at a view's edge), another text of n's length, or another
+    sign's text merged into the instance ("No Smoking 禁止吸煙"). Counted as no surplus, they diluted the
+    mean of a fused instance's readings below the limit, and 楠天 was taken on 楠天軒's sign. A single
+    reading's surplus does not depend on the weighting, so single views score as they did."""
     target = _single_runs(_normalise(name))
+    if not target:
+        return 0.0
     total = weight = 0.0
     for text, conf in evidence.texts:
-        t, c = _single_runs(_normalise(text)), max(float(conf), 1e-6)
-        held = fuzz.partial_ratio(target, t) / 100.0 if target else 0.0
-        if len(t) < len(target) or (len(t) == len(target) and held < HOLD_MIN):
+        t = _single_runs(_normalise(text))
+        if len(t) < len(target):
             continue
-        total += c * held * (len(t) - len(target)) / len(t) * held
-        weight += c * held
+        held = fuzz.partial_ratio(target, t) / 100.0
+        if len(t) == len(target) and held < HOLD_MIN:
+            continue
+        w = max(float(conf), 1e-6) * held
+        total += w * (len(t) - len(target)) / len(t) * held
+        weight += w
     return total / weight if weight else 0.0
-
-
-# How much of a name a reading of its length must hold to be the name (a fifth misread at most).
-HOLD_MIN = 0.8
 
 
 def _single_runs(text: str) -> str:
