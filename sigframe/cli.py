@@ -232,6 +232,13 @@ def venue_parse_cmd(
 
 @main.command("run")
 @click.argument("config", type=click.Path(path_type=Path))
+@click.option(
+    "--method",
+    "method",
+    default=None,
+    metavar="NAME|FILE.yaml",
+    help="a compared method (`sigframe methods`) whose overrides apply before --set's",
+)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="dotted override")
 @click.option(
     "--out", "out", type=click.Path(path_type=Path), default=None, help="output folder (default: run.out_dir)"
@@ -254,12 +261,20 @@ def venue_parse_cmd(
     help="also record the sensor streams as a ROS 2 MCAP bag (ground truth, if any, in FILE.truth.json)",
 )
 def run_cmd(
-    config: Path, overrides: tuple[str, ...], out: Path | None, quiet: bool, rerun: Path | None, record: Path | None
+    config: Path,
+    method: str | None,
+    overrides: tuple[str, ...],
+    out: Path | None,
+    quiet: bool,
+    rerun: Path | None,
+    record: Path | None,
 ) -> None:
     """Run one exploration episode (Algorithm 1); write metrics.json, the trajectory and the signage map."""
+    from .harness.methods import Method
     from .harness.run import run_episode
 
-    cfg = load_config(config, overrides)
+    preset = () if method is None else Method.parse(method).overrides
+    cfg = load_config(config, [*preset, *overrides])
     out = out or cfg.run.out_dir
     if out is None:
         raise SigframeError(f"{config}: no output folder: pass --out DIR or set run.out_dir")

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from sigframe import default_registry
 from sigframe.agent import place_viewpoint
@@ -640,8 +641,37 @@ def test_bench_explore_method_errors(tmp_path, cli):
     assert res.exit_code == 2 and "planner.nme" in res.output
     res = cli("bench", "explore", cfg, "--out", tmp_path / "o", "--method", "b: planner.name")
     assert res.exit_code == 2 and "overrides must be KEY=VALUE" in res.output
-    res = cli("bench", "explore", cfg, "--out", tmp_path / "o", "--method", "a", "--method", "a")
+    res = cli("bench", "explore", cfg, "--out", tmp_path / "o", "--method", "a:", "--method", "a:")
     assert res.exit_code == 2 and "method labels must be distinct" in res.output
+    # a misspelt preset is an error, not the configs as they are under its name
+    res = cli("bench", "explore", cfg, "--out", tmp_path / "o", "--method", "ours-open-wrld")
+    assert res.exit_code == 2 and "no such preset (did you mean ours-open-world" in res.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_run_takes_a_method_and_set_overrides_it(tmp_path, cli):
+    from conftest import REPO
+
+    res = cli(
+        "run",
+        REPO / "examples" / "explore-scene1.yaml",
+        "--method",
+        "ours-open-world-whole",
+        "--set",
+        "recognizer.params.surplus_max=0.3",
+        "--set",
+        "run.max_sim_time_s=2",
+        "--quiet",
+        "--out",
+        tmp_path / "ep",
+    )
+    assert res.exit_code == 0, res.output
+    resolved = yaml.safe_load((tmp_path / "ep" / "config.resolved.yaml").read_text())
+    assert resolved["aligner"]["name"] == "kalman"  # from the preset's chain (ours-open-world)
+    assert resolved["run"]["wall_views"]["max_walls"] == 2  # -rectified
+    assert resolved["recognizer"]["params"]["surplus_max"] == 0.3  # --set after the preset's 0.2
+    res = cli("run", REPO / "examples" / "explore-scene1.yaml", "--method", "rrt", "--out", tmp_path / "ep2")
+    assert res.exit_code == 2 and "did you mean rrt-exploration" in res.output
 
 
 def test_the_suite_summary_compares_each_method_with_rrt_exploration_cell_by_cell(tmp_path):

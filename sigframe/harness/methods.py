@@ -12,6 +12,7 @@ a shipped preset or a file beside it) or be written inline
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,6 +39,14 @@ class Method:
                 return read_method(path)
             if (PRESETS / f"{text}.yaml").exists():
                 return read_method(PRESETS / f"{text}.yaml")
+            # a misspelt preset would otherwise run the configs as they are under its name
+            shipped = [p.stem for p in sorted(PRESETS.glob("*.yaml"))]
+            close = [n for n in shipped if n.startswith(text)][:3] or difflib.get_close_matches(text, shipped, n=3)
+            hint = f"did you mean {' or '.join(close)}? " if close else ""
+            raise ConfigError(
+                f"--method {text!r}: no such preset ({hint}`sigframe methods` lists them), no preset file "
+                f"(*.yaml) and no 'LABEL: KEY=VALUE ...' (write '{text}:' for the configs as they are)"
+            )
         label, _, rest = text.partition(":")
         label = label.strip()
         if not label or "/" in label:
