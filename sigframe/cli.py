@@ -131,13 +131,31 @@ def methods_cmd(as_json: bool) -> None:
 # ---------------------------------------------------------------- validate
 
 
+method_option = click.option(
+    "--method",
+    "method",
+    default=None,
+    metavar="NAME|FILE.yaml",
+    help="a compared method (`sigframe methods`) whose overrides apply before --set's",
+)
+
+
+def load_method_config(config: Path, method: str | None, overrides: tuple[str, ...]):
+    """CONFIG turned into the compared method ``method`` (None: as it is), then ``overrides``."""
+    from .harness.methods import Method
+
+    preset = () if method is None else Method.parse(method).overrides
+    return load_config(config, [*preset, *overrides])
+
+
 @main.command("validate")
 @click.argument("config", type=click.Path(path_type=Path))
+@method_option
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="dotted override")
 @click.option("--print", "show", is_flag=True, help="print the resolved config")
-def validate_cmd(config: Path, overrides: tuple[str, ...], show: bool) -> None:
+def validate_cmd(config: Path, method: str | None, overrides: tuple[str, ...], show: bool) -> None:
     """Check CONFIG against the registered plugins; non-zero exit with the reasons if bad."""
-    cfg = load_config(config, overrides)
+    cfg = load_method_config(config, method, overrides)
     if show:
         click.echo(cfg.to_yaml(), nl=False)
     stages = ", ".join(f"{k.value}={c.info.name}" for k, c in cfg.components.items())
@@ -232,13 +250,7 @@ def venue_parse_cmd(
 
 @main.command("run")
 @click.argument("config", type=click.Path(path_type=Path))
-@click.option(
-    "--method",
-    "method",
-    default=None,
-    metavar="NAME|FILE.yaml",
-    help="a compared method (`sigframe methods`) whose overrides apply before --set's",
-)
+@method_option
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="dotted override")
 @click.option(
     "--out", "out", type=click.Path(path_type=Path), default=None, help="output folder (default: run.out_dir)"
@@ -270,11 +282,9 @@ def run_cmd(
     record: Path | None,
 ) -> None:
     """Run one exploration episode (Algorithm 1); write metrics.json, the trajectory and the signage map."""
-    from .harness.methods import Method
     from .harness.run import run_episode
 
-    preset = () if method is None else Method.parse(method).overrides
-    cfg = load_config(config, [*preset, *overrides])
+    cfg = load_method_config(config, method, overrides)
     out = out or cfg.run.out_dir
     if out is None:
         raise SigframeError(f"{config}: no output folder: pass --out DIR or set run.out_dir")

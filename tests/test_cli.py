@@ -53,6 +53,13 @@ def test_validate_ok_and_print(cli, tmp_path):
     assert res.exit_code == 0
     assert "gamma_map: 99.0" in res.stdout
     assert "ok (route=tsp; seed=2)" in res.stderr
+    # a compared method's overrides come first, --set's after them
+    res = cli("validate", cfg, "--method", "gamma: route.params.gamma_map=5", "--set", "run.seed=3", "--print")
+    assert res.exit_code == 0 and "gamma_map: 5.0" in res.stdout and "seed=3" in res.stderr
+    res = cli(
+        "validate", cfg, "--method", "gamma: route.params.gamma_map=5", "--set", "route.params.gamma_map=7", "--print"
+    )
+    assert res.exit_code == 0 and "gamma_map: 7.0" in res.stdout
 
 
 def test_examples_validate(cli):
