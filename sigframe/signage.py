@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import unicodedata
 from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -344,6 +345,16 @@ def _jsonable(v):
     if isinstance(v, np.ndarray):
         return v.tolist()
     raise TypeError(type(v))
+
+
+def normalise_reading(text: str) -> str:
+    """A reading as readings are compared: NFKC, accents dropped, case folded, without spaces."""
+    text = unicodedata.normalize("NFKC", text)
+    return (
+        "".join(ch for ch in unicodedata.normalize("NFKD", text) if not unicodedata.combining(ch))
+        .casefold()
+        .replace(" ", "")
+    )
 
 
 def fold_name(name: str) -> str:

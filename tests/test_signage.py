@@ -251,6 +251,37 @@ def test_fusion_merges_two_views_of_one_sign_and_keeps_two_signs_apart():
     assert len(single.instances) == 1 and single.instances[0].n == 1
 
 
+def test_neighbouring_signs_read_apart_stay_apart_and_a_fragment_of_a_sign_joins_it():
+    """Two shops' signs side by side pass Eq. 2's feature and distance tests; their confident readings do not
+    agree (the scene1 mall: 梨满園 read on its sign joined Kite Bookstore's instance and was taken there)."""
+    from sigframe_plugins.fusion import readings_agree
+
+    kite = [("store", 0.999), ("Kite", 0.998), ("Kite Bookstorn", 0.984)]
+    assert not readings_agree([("梨满園", 0.976)], kite, 0.5, 0.9)
+    assert readings_agree([("Bookstore", 0.95)], kite, 0.5, 0.9)  # a fragment, and a misread of it
+    assert readings_agree([("梨满園", 0.6)], kite, 0.5, 0.9)  # an unsure reading splits nothing
+    assert readings_agree([("", 0.99)], kite, 0.5, 0.9)
+    assert not readings_agree([("No Smoking 禁止吸煙", 0.95)], [("天", 0.997), ("楠天軒", 0.865)], 0.5, 0.9)
+
+    def bank(**params):
+        fusion = REG.build("fusion", "ovir3d", **params)
+        fusion.integrate([_region(320, 240, [1, 0.1, 0], "Kite Bookstore")], _obs(5.0, t=0.0))
+        fusion.integrate([_region(330, 240, [1, 0.15, 0.05], "梨满園")], _obs(5.0, t=1.0))
+        fusion.integrate([_region(325, 240, [1, 0.12, 0], "Bookstore")], _obs(5.0, t=2.0))
+        return sorted((i.n, sorted(t for t, _ in i.texts)) for i in fusion.instances)
+
+    assert bank() == [(3, ["Bookstore", "Kite Bookstore", "梨满園"])]  # Eq. 2 alone
+    assert bank(text_agree_min=0.5) == [(1, ["梨满園"]), (2, ["Bookstore", "Kite Bookstore"])]
+    # the bank-wide merge applies the same test
+    fusion = REG.build("fusion", "ovir3d", text_agree_min=0.5, merge_every=1)
+    fusion.integrate(
+        [_region(320, 240, [1, 0.1, 0], "Kite Bookstore"), _region(330, 240, [0, 1, 0], "梨满園")], _obs(5.0)
+    )
+    fusion._bank[1].feature = fusion._bank[0].feature.copy()  # as if later views had pulled them together
+    fusion.integrate([], _obs(5.0, t=1.0))
+    assert len(fusion.instances) == 2
+
+
 def test_nan_or_zero_depth_inside_a_region_is_skipped():
     fusion = REG.build("fusion", "ovir3d")
     assert fusion.integrate([_region(320, 240, [1, 0, 0])], _obs(np.nan)) == []

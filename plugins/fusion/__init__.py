@@ -9,11 +9,12 @@ from typing import ClassVar
 import cv2
 import numpy as np
 from pydantic import Field
+from rapidfuzz import fuzz
 
 from sigframe import hookimpl
 from sigframe.components import Fusion
 from sigframe.registry import Params
-from sigframe.signage import TextInstance
+from sigframe.signage import TextInstance, normalise_reading
 from sigframe.types import Observation, TextRegion
 
 CROP_MAX_SIDE = 256
@@ -89,6 +90,25 @@ def encode_crop(crop: np.ndarray | None, quality: int = 90) -> bytes | None:
     return jpeg.tobytes() if ok else None
 
 
+def readings_agree(
+    a: Sequence[tuple[str, float]], b: Sequence[tuple[str, float]], min_ratio: float, min_conf: float
+) -> bool:
+    """Whether two sets of readings (text, confidence) may be of one sign: False only when both hold a
+    confident reading and no confident pair agrees ``min_ratio`` or more (rapidfuzz's partial ratio: how
+    well the shorter reading appears within the longer, readings normalised). A fragment of a reading
+    agrees with it (1.0) and a reading without confidence takes no part, so neither splits a sign;
+    "梨满園" and "Kite Bookstorn" agree 0, unrelated Latin names about 0.3-0.5."""
+
+    def confident(readings):
+        return [t for t in (normalise_reading(t) for t, c in readings if c >= min_conf) if t]
+
+    ta, tb = confident(a), confident(b)
+    if not ta or not tb:
+        return True
+    cutoff = 100.0 * min_ratio
+    return any(fuzz.partial_ratio(x, y, score_cutoff=cutoff) >= cutoff for x in ta for y in tb)
+
+
 class Ovir3dFusion(Fusion):
     """Fuse regions into the 3D text bank: cos(e2D, e3D) > gamma_s and d < gamma_d (paper IV-B, Eq. 2).
 
@@ -96,7 +116,9 @@ class Ovir3dFusion(Fusion):
     (running mean of features, centroid averaged); otherwise it starts a new
     instance. Every ``merge_every`` frames instances are merged pairwise by the
     same tests, and instances seen once and not again for ``stale_s`` seconds
-    are dropped (the bank's periodic merge and filter).
+    are dropped (the bank's periodic merge and filter). With ``text_agree_min``
+    set, a third test keeps neighbouring signs apart: both tests pass for two
+    shops' signs side by side on one facade read from afar (beyond the paper).
     """
 
     name: ClassVar[str] = "ovir3d"
@@ -114,6 +136,17 @@ class Ovir3dFusion(Fusion):
             description="a region is placed only where at least this share of the inner half of its box has "
             "depth: a sign beyond the sensor's range would be placed at the nearer things in front of it",
         )
+        text_agree_min: float | None = Field(
+            None,
+            ge=0,
+            le=1,
+            description="a region joins an instance, and two instances merge, only if their confident readings "
+            "agree this much (readings_agree: partial ratio); at the scene1 mall a confident 梨满園 read on its "
+            "own sign joined the neighbouring Kite Bookstore's instance and was taken there (null: Eq. 2 alone)",
+        )
+        text_confident: float = Field(
+            0.9, ge=0, le=1, description="readings at least this confident take part in text_agree_min's test"
+        )
 
     def __init__(self, params=None, *, robot=None) -> None:
         super().__init__(params, robot=robot)
@@ -126,12 +159,19 @@ class Ovir3dFusion(Fusion):
     def instances(self) -> list[TextInstance]:
         return list(self._bank)
 
-    def _similar(self, feature: np.ndarray, centre: np.ndarray, inst: TextInstance) -> float | None:
+    def _similar(
+        self, feature: np.ndarray, centre: np.ndarray, readings: Sequence[tuple[str, float]], inst: TextInstance
+    ) -> float | None:
         e = inst.feature / (np.linalg.norm(inst.feature) or 1.0)
         cos = float(e @ feature)
-        if cos > self.params.gamma_s and float(np.linalg.norm(inst.centroid - centre)) < self.params.gamma_d:
-            return cos
-        return None
+        p = self.params
+        if cos <= p.gamma_s or float(np.linalg.norm(inst.centroid - centre)) >= p.gamma_d:
+            return None
+        if p.text_agree_min is not None and not readings_agree(
+            readings, inst.texts, p.text_agree_min, p.text_confident
+        ):
+            return None
+        return cos
 
     def integrate(self, regions: Sequence[TextRegion], obs: Observation) -> list[TextInstance]:
         touched: dict[int, TextInstance] = {}
@@ -144,7 +184,7 @@ class Ovir3dFusion(Fusion):
                 continue
             best, best_cos = None, -2.0
             for inst in self._bank:
-                cos = self._similar(region.feature, centre, inst)
+                cos = self._similar(region.feature, centre, [(region.text, region.score)], inst)
                 if cos is not None and cos > best_cos:
                     best, best_cos = inst, cos
             # encode the crop only when the bank keeps it: as a new instance, or a larger view of one
@@ -172,7 +212,7 @@ class Ovir3dFusion(Fusion):
                 for b in range(a + 1, len(self._bank)):
                     ia, ib = self._bank[a], self._bank[b]
                     e = ib.feature / (np.linalg.norm(ib.feature) or 1.0)
-                    if self._similar(e, ib.centroid, ia) is not None:
+                    if self._similar(e, ib.centroid, ib.texts, ia) is not None:
                         ia.absorb(ib)
                         del self._bank[b]
                         merged = True

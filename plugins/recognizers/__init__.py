@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import logging
-import unicodedata
 from collections.abc import Collection, Sequence
 from pathlib import Path
 from typing import ClassVar
@@ -18,7 +17,7 @@ from sigframe import hookimpl
 from sigframe.components import Generator, Recognizer, Spotter
 from sigframe.errors import InputError
 from sigframe.registry import content_digest
-from sigframe.signage import Match, PriorPool, TextEvidence, restrict, top_k
+from sigframe.signage import Match, PriorPool, TextEvidence, normalise_reading, restrict, top_k
 
 from .open_set import (
     BACKGROUND_FILE,
@@ -185,18 +184,11 @@ def _main_evidence(spotter: Spotter, img: np.ndarray) -> TextEvidence | None:
     return TextEvidence.of(max(regions, key=lambda r: r.area)) if regions else None
 
 
-def _normalise(text: str) -> str:
-    text = unicodedata.normalize("NFKC", text)
-    return (
-        "".join(ch for ch in unicodedata.normalize("NFKD", text) if not unicodedata.combining(ch))
-        .casefold()
-        .replace(" ", "")
-    )
-
-
 def _string_similarity(evidence: TextEvidence, name: str) -> float:
-    target = _normalise(name)
-    return max((Levenshtein.normalized_similarity(_normalise(t), target) for t, _ in evidence.texts), default=0.0)
+    target = normalise_reading(name)
+    return max(
+        (Levenshtein.normalized_similarity(normalise_reading(t), target) for t, _ in evidence.texts), default=0.0
+    )
 
 
 # How much of a name a reading of its length must hold to be the name (a fifth misread at most).
@@ -216,12 +208,12 @@ def surplus_text(evidence: TextEvidence, name: str) -> float:
     sign's text merged into the instance ("No Smoking 禁止吸煙"). Counted as no surplus, they diluted the
     mean of a fused instance's readings below the limit, and 楠天 was taken on 楠天軒's sign. A single
     reading's surplus does not depend on the weighting, so single views score as they did."""
-    target = _single_runs(_normalise(name))
+    target = _single_runs(normalise_reading(name))
     if not target:
         return 0.0
     total = weight = 0.0
     for text, conf in evidence.texts:
-        t = _single_runs(_normalise(text))
+        t = _single_runs(normalise_reading(text))
         if len(t) < len(target):
             continue
         held = fuzz.partial_ratio(target, t) / 100.0
