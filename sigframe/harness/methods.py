@@ -40,7 +40,7 @@ class Method:
             if (PRESETS / f"{text}.yaml").exists():
                 return read_method(PRESETS / f"{text}.yaml")
             # a misspelt preset would otherwise run the configs as they are under its name
-            shipped = [p.stem for p in sorted(PRESETS.glob("*.yaml"))]
+            shipped = shipped_names()
             close = [n for n in shipped if n.startswith(text)][:3] or difflib.get_close_matches(text, shipped, n=3)
             hint = f"did you mean {' or '.join(close)}? " if close else ""
             raise ConfigError(
@@ -93,10 +93,15 @@ def _base_of(path: Path, base: str, seen: tuple[Path, ...]) -> Method:
     for candidate in (path.parent / base, path.parent / f"{base}.yaml", PRESETS / f"{base}.yaml"):
         if candidate.is_file():
             return read_method(candidate, seen)
-    shipped = ", ".join(p.stem for p in sorted(PRESETS.glob("*.yaml")))
+    shipped = ", ".join(shipped_names())
     raise ConfigError(f"{path}: extends {base!r}: no such preset beside it or shipped (shipped: {shipped})")
+
+
+def shipped_names() -> list[str]:
+    """The shipped presets' names, sorted."""
+    return [p.stem for p in sorted(PRESETS.glob("*.yaml"))]
 
 
 def presets() -> list[Method]:
     """Every shipped preset, by name."""
-    return [read_method(p) for p in sorted(PRESETS.glob("*.yaml"))]
+    return [read_method(PRESETS / f"{n}.yaml") for n in shipped_names()]
