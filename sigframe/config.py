@@ -83,6 +83,13 @@ class RunSection(BaseModel):
         description="once the venue map is aligned, landmarks predicted this close to a sign are "
         "candidates too (Eq. 1 'based on the robot's real-time location'; null: h-hop only)",
     )
+    route_from: Literal["last_recognised", "last_found"] = Field(
+        "last_recognised",
+        description="the landmark the route goes on from to the next landmark g: 'last_recognised', tau_{t-1} "
+        "of Eq. 1, which a found landmark read again becomes (the paper); 'last_found', the landmark found "
+        "last, so that reading again two found signs near each other does not swing g between the two ways "
+        "the route goes on from them (beyond the paper; Eq. 1's candidates stay tau_{t-1}'s either way)",
+    )
     subgoal_patience_s: float | None = Field(
         60.0,
         gt=0,

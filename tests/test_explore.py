@@ -897,6 +897,22 @@ def test_an_unrecognisable_next_landmark_is_passed_over_then_revisited():
     assert [s[1] for s in agent.subgoals] == ["L2", "L3", "L2"]
 
 
+def test_reading_a_found_landmark_again_swings_g_back_unless_the_route_goes_on_from_the_last_found():
+    venue, route, venue_xy = _line_venue()
+    T, pose = Similarity2D(0.1, 0.0, (0.0, 0.0)), Pose2D(15.0, 0.0, 0.0)
+    goes_to = {}
+    for route_from in ("last_recognised", "last_found"):
+        agent = _bare_agent(
+            venue, route, venue_xy, route_from=route_from, subgoal_patience_s=None, subgoal_max_std_m=None
+        )
+        agent.found = {"L0": np.array([0.0, 0.0]), "L2": np.array([20.0, 0.0])}  # found in this order
+        agent.last_id = "L0"  # then L0's sign was read again
+        goes_to[route_from] = agent._subgoal(T, pose, 100.0)
+        assert agent.last_id == "L0"  # Eq. 1's tau_{t-1} either way
+    assert goes_to["last_recognised"] == pytest.approx([10.0, 0.0])  # L1, back along the route (the paper)
+    assert goes_to["last_found"] == pytest.approx([30.0, 0.0])  # L3, on from L2
+
+
 def _corridor_grid() -> OccupancyGrid:
     """A mapped corridor along x from 0 to 50 m, 6 m wide (walls at y = -3 and 3), unknown beyond its walls."""
     g = OccupancyGrid.empty((-5, -10, 55, 10), 0.1)

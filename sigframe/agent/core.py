@@ -410,6 +410,8 @@ class SignageAgent:
     def _subgoal(self, T: Similarity2D, pose: Pose2D, t: float) -> np.ndarray | None:
         """Where the aligned venue map puts the next route landmark (the g of Eq. 3), or None.
 
+        The route goes on from tau_{t-1} or, with ``run.route_from: last_found``,
+        from the landmark found last.
         The next landmark is passed over, so one miss cannot hold the robot in
         place, when the robot has stood near its predicted place
         (``control.subgoal_near_m``) for ``run.subgoal_patience_s`` without
@@ -422,7 +424,10 @@ class SignageAgent:
         found landmarks pin g down (the planner may weigh Eq. 3 by it); with
         ``run.subgoal_max_std_m`` set, None while that is too loose.
         """
-        run, found, last_id = self.run, set(self.anchors), self.last_id
+        run, anchors = self.run, self.anchors
+        found = set(anchors)
+        # anchors keep the order landmarks were first found in (reading one again does not move it)
+        last_id = self.last_id if run.route_from == "last_recognised" else next(reversed(anchors), None)
         self._bring_back_mispredicted(T, t)
         nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
         patient = {lid for lid, where in self._passed.items() if where is None}
