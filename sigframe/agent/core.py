@@ -412,6 +412,7 @@ class SignageAgent:
 
         The route goes on from tau_{t-1} or, with ``run.route_from: last_found``,
         from the landmark found last.
+
         The next landmark is passed over, so one miss cannot hold the robot in
         place, when the robot has stood near its predicted place
         (``control.subgoal_near_m``) for ``run.subgoal_patience_s`` without
