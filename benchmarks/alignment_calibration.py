@@ -1,7 +1,7 @@
 """Does the venue map's alignment know how wrong it is? Its predicted places against the true signs.
 
     python benchmarks/alignment_calibration.py out/open-world/trials [out/open-world-dev/trials ...]
-        [--inflate 0 0.1 0.2 0.3]
+        [--inflate 0 0.1 0.2 0.3] [--by venue anchors] [--set aligner.params.KEY=VALUE ...]
 
 For every finished trial under the folders (simulated: the truth comes from the
 trial's world), the landmarks it recognised rightly are fitted in the order
@@ -30,15 +30,21 @@ from sigframe.config import load_config
 from sigframe.registry import Kind
 
 
-def predictions(trial: Path) -> list[tuple[str, float, float, float]]:
-    """(venue, error m, std m, distance to the nearest anchor m) of every prediction the trial's alignment made."""
+def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> dict[str, list[tuple]]:
+    """Every prediction the trial's alignment made, as (venue, error m, std m, distance to the nearest anchor m,
+    anchors fitted, their world spread m), under "as run" (the trial's aligner) and, with ``overrides``, under
+    "with --set" (the trial's config with them applied)."""
     cfg = load_config(trial / "config.resolved.yaml", ())
     env = cfg.components[Kind.ENVIRONMENT].build()
     try:
         venue, world, robot = env.venue_map(), env.ground_truth().truth(), env.robot_spec()
     finally:
         env.close()
-    aligner = cfg.components[Kind.ALIGNER].build(robot)
+    aligners = {"as run": cfg.components[Kind.ALIGNER].build(robot)}
+    if overrides:
+        aligners["with --set"] = (
+            load_config(trial / "config.resolved.yaml", overrides).components[Kind.ALIGNER].build(robot)
+        )
     recognitions = json.loads((trial / "trajectory.json").read_text(encoding="utf-8"))["recognitions"]
     right = [r for r in recognitions if r["correct"]]
     ids = [lm.id for lm in venue.landmarks]
@@ -48,23 +54,25 @@ def predictions(trial: Path) -> list[tuple[str, float, float, float]]:
     signs = defaultdict(list)
     for s in world.landmark_signs:
         signs[s.text].append(s.centre[:2])
-    out = []
+    out = {label: [] for label in aligners}
     name = trial.parts[-3]
     every = np.array(list(map_xy.values()))
     for n in range(2, len(right) + 1):
         anchors = right[:n]
         world_xy = np.array([r["centroid"][:2] for r in anchors])
-        T = aligner.fit(np.array([map_xy[r["landmark_id"]] for r in anchors]), world_xy, every, world_xy)
-        if T is None or T.covariance is None:
-            continue
         found = {r["landmark_id"] for r in anchors}
-        for lm in venue.landmarks:
-            if lm.id in found or lm.name not in signs:
+        for label, aligner in aligners.items():
+            T = aligner.fit(np.array([map_xy[r["landmark_id"]] for r in anchors]), world_xy, every, world_xy)
+            if T is None or T.covariance is None:
                 continue
-            p = T.apply(map_xy[lm.id][None])[0]
-            err = float(np.min(np.linalg.norm(np.array(signs[lm.name]) - p, axis=1)))
-            std = float(T.position_std(map_xy[lm.id][None])[0])
-            out.append((name, err, std, float(np.min(np.linalg.norm(world_xy - p, axis=1)))))
+            for lm in venue.landmarks:
+                if lm.id in found or lm.name not in signs:
+                    continue
+                p = T.apply(map_xy[lm.id][None])[0]
+                err = float(np.min(np.linalg.norm(np.array(signs[lm.name]) - p, axis=1)))
+                std = float(T.position_std(map_xy[lm.id][None])[0])
+                far = float(np.min(np.linalg.norm(world_xy - p, axis=1)))
+                out[label].append((name, err, std, far, n, float(np.ptp(world_xy, axis=0).max())))
     return out
 
 
@@ -72,26 +80,55 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("trials", nargs="+", type=Path, help="folders of finished trials (a sweep's OUT/trials)")
     ap.add_argument("--inflate", type=float, nargs="+", default=[0.0, 0.1, 0.2, 0.3])
+    ap.add_argument(
+        "--by",
+        choices=["venue", "anchors"],
+        nargs="+",
+        default=["venue"],
+        help="group by venue and/or by how many landmarks were fitted (a table each)",
+    )
+    ap.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="also refit with the trial's config so overridden (e.g. aligner.params.distortion_prior_count=3)",
+    )
     a = ap.parse_args()
-    rows = []
+    rows = defaultdict(list)
     for root in a.trials:
         for metrics in sorted(root.glob("**/metrics.json")):
-            rows += predictions(metrics.parent)
-    if not rows:
+            for label, found in predictions(metrics.parent, tuple(a.overrides)).items():
+                rows[label] += found
+    if not rows["as run"]:
         raise SystemExit(f"no finished trial with two right recognitions under {', '.join(map(str, a.trials))}")
-    by_venue = defaultdict(list)
-    for venue, *rest in rows:
-        by_venue[venue].append(rest)
-    print("| venue | predictions | median error (m) | median std (m) | inflate | median error / std | within 2 std |")
-    print("|---|---|---|---|---|---|---|")
-    for venue, vals in sorted(by_venue.items()) + [("all", [r[1:] for r in rows])]:
-        err, std, far = (np.array(v) for v in zip(*vals))
-        for k in a.inflate:
-            z = err / np.sqrt(std**2 + (k * far) ** 2)
-            print(
-                f"| {venue} | {len(err)} | {np.median(err):.1f} | {np.median(std):.1f} | {k:g} | "
-                f"{np.median(z):.2f} | {np.mean(z <= 2):.0%} |"
-            )
+    for by in a.by:
+        _table(rows, by, a.inflate)
+
+
+def _table(rows: dict[str, list[tuple]], by: str, inflate: list[float]) -> None:
+    print(
+        f"\n| aligner | {by} | predictions | median error (m) | median std (m) | median anchor spread (m) | inflate | "
+        "median error / std | within 2 std |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    for label, found in rows.items():
+        groups = defaultdict(list)
+        for venue, *rest in found:
+            groups[venue if by == "venue" else _anchor_group(rest[3])].append(rest)
+        for group, vals in sorted(groups.items()) + [("all", [r[1:] for r in found])]:
+            err, std, far, _, spread = (np.array(v) for v in zip(*vals))
+            for k in inflate:
+                z = err / np.sqrt(std**2 + (k * far) ** 2)
+                print(
+                    f"| {label} | {group} | {len(err)} | {np.median(err):.1f} | {np.median(std):.1f} | "
+                    f"{np.median(spread):.1f} | {k:g} | {np.median(z):.2f} | {np.mean(z <= 2):.0%} |"
+                )
+
+
+def _anchor_group(n: int) -> str:
+    return {2: "2", 3: "3"}.get(n, "4-5" if n <= 5 else "6+")
 
 
 if __name__ == "__main__":
