@@ -105,6 +105,16 @@ class RunSection(BaseModel):
         "of its predicted place has been in the camera's view (control.read_range_m) and no sign of it was "
         "read; it comes back when the alignment moves its place by more than that radius (null: never)",
     )
+    retired_widen: float | None = Field(
+        None,
+        gt=1,
+        le=10,
+        description="once the route has no landmark left to go to but landmarks retired by their seen place "
+        "(run.subgoal_retire_seen) are not found, they come back as g with the radius their walls are looked at "
+        "in (control.subgoal_seen_radius_m) times this, up to control.retired_max_radius_m: a sign passed "
+        "edge-on beside a place predicted a few metres off is looked at head-on before the search ends (beyond "
+        "the paper; null: they stay retired unless the alignment moves them)",
+    )
     subgoal_retire_max_std_m: float | None = Field(
         None,
         gt=0,
@@ -275,6 +285,13 @@ class ControlSection(BaseModel):
         gt=0,
         le=100,
         description="the walls within this of the next landmark's predicted place are where its sign would be",
+    )
+    retired_max_radius_m: float = Field(
+        20.0,
+        gt=0,
+        le=500,
+        description="the widest radius a retired landmark's walls are looked at in once it comes back "
+        "(run.retired_widen); retired at it, it stays retired",
     )
     place_facade_m: float | None = Field(
         None,

@@ -842,7 +842,7 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent.parts = SimpleNamespace(recognizer=SimpleNamespace(params=SimpleNamespace(h=1)))
     agent.venue, agent.route, agent.venue_xy = venue, route, venue_xy
     agent.alignment, agent.last_id, agent.found, agent.subgoals = None, None, {}, []
-    agent._passed, agent._near_since, agent.retired = {}, {}, []
+    agent._passed, agent._near_since, agent.retired, agent._look_radius = {}, {}, [], {}
     agent._suspects, agent.restored, agent._facades = {}, [], (-math.inf, [])
     agent.coverage = CameraCoverage(agent.control.read_range_m)
     agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1, frontiers=[])
@@ -1039,6 +1039,52 @@ def test_the_next_landmark_is_retired_once_its_place_is_seen_without_it_and_come
     paper = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None)
     paper.parts.mapper, paper.coverage = agent.parts.mapper, agent.coverage
     assert _subgoal(paper, "L1", {"L0", "L1"}, T, far, 512.0) == pytest.approx([20.0, 0.0])
+
+
+def test_a_retired_landmark_is_looked_for_farther_round_its_place_once_the_route_has_nothing_else_left():
+    from types import SimpleNamespace
+
+    from sigframe.types import CameraIntrinsics
+
+    venue, route, venue_xy = _line_venue()  # L2 predicted at (20, 0) under T, in a corridor 6 m wide
+    grid, K = _corridor_grid(), CameraIntrinsics.from_hfov(640, 480, 70)
+    T, far = Similarity2D(0.1, 0.0, (0.0, 0.0)), Pose2D(2.0, 0.0, 0.0)
+    agents = {}
+    for widen in (None, 2.0):
+        agent = _bare_agent(
+            venue,
+            route,
+            venue_xy,
+            subgoal_retire_seen=0.6,
+            subgoal_patience_s=None,
+            retired_widen=widen,
+            subgoal_facade_score=0.4,
+        )
+        agent.parts.mapper, agent.coverage = SimpleNamespace(grid=grid), CameraCoverage(8.0)
+        for yaw in np.linspace(0, 2 * math.pi, 8, endpoint=False):  # the robot turns about at (18, 0)
+            agent.coverage.observe(grid, _camera_at(18.0, 0.0, yaw), K)
+        _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.0)  # L2's walls within 5 m seen: retired
+        assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 11.0) == pytest.approx([30.0, 0.0])
+        agents[widen] = agent
+    # L3 and L4 found: with the rule off nothing is left to go to
+    assert _subgoal(agents[None], "L4", {"L0", "L1", "L3", "L4"}, T, far, 20.0) is None
+    # with it L2 comes back: within 10 m most walls were seen (retired again), within 20 m they were not
+    wide = agents[2.0]
+    assert _subgoal(wide, "L4", {"L0", "L1", "L3", "L4"}, T, far, 20.0) == pytest.approx([20.0, 0.0])
+    assert wide._look_radius == {"L2": 10.0}
+    assert _subgoal(wide, "L4", {"L0", "L1", "L3", "L4"}, T, far, 21.0) == pytest.approx([20.0, 0.0])
+    assert _subgoal(wide, "L4", {"L0", "L1", "L3", "L4"}, T, far, 22.0) == pytest.approx([20.0, 0.0])
+    assert wide._look_radius == {"L2": 20.0} and [name for _, name in wide.retired] == ["shop2", "shop2"]
+    # the viewpoints for its unseen walls now reach 20 m round its place, beyond what the robot saw
+    wide.subgoal, wide.next_id = np.array([20.0, 0.0]), "L2"
+    xs = [v.pose.x for v in wide._facade_viewpoints(22.0)]
+    assert xs and max(abs(x - 20.0) for x in xs) > 8.0 and all(abs(x - 20.0) <= 20.0 for x in xs)
+    # once the corridor is looked at along its length, L2 is retired at the widest radius and stays so
+    for x in range(0, 51, 4):
+        for yaw in (math.pi / 2, -math.pi / 2):
+            wide.coverage.observe(grid, _camera_at(float(x), 0.0, yaw), K)
+    _subgoal(wide, "L4", {"L0", "L1", "L3", "L4"}, T, far, 30.0)
+    assert _subgoal(wide, "L4", {"L0", "L1", "L3", "L4"}, T, far, 31.0) is None
 
 
 def test_a_place_deep_in_its_block_is_looked_for_at_the_facade_nearest_it_unless_a_frontier_leads_nearer():

@@ -121,6 +121,7 @@ class SignageAgent:
         # route landmarks passed over for now (see _subgoal): id -> None (passed by patience) or the predicted
         # place that was seen without its sign
         self._passed: dict[str, np.ndarray | None] = {}
+        self._look_radius: dict[str, float] = {}  # m, a retired landmark's widened search (run.retired_widen)
         self.retired: list[tuple[float, str]] = []  # t, name of each landmark retired by a seen place
         self.coverage = CameraCoverage(control.read_range_m, max_incidence_deg=control.read_max_incidence_deg)
         self._facades: tuple[float, list[Viewpoint]] = (-math.inf, [])  # when made, and the facade viewpoints
@@ -325,7 +326,7 @@ class SignageAgent:
                 near = max((math.exp(-0.5 * (np.linalg.norm(xy - p) / s) ** 2) for p, s in places), default=0.0)
                 out[vid] = Viewpoint(pose, run.facade_viewpoint_score * (1.0 + gain * near), vid)
         if run.subgoal_facade_score is not None and self.subgoal is not None:
-            radius, place = self.control.subgoal_seen_radius_m, self._looked_for_at(self.subgoal)
+            radius, place = self._radius(self.next_id), self._looked_for_at(self.subgoal)
             cells = self.coverage.unseen_frontage(grid, grid.window_around(place, radius))
             cells = cells[np.linalg.norm(grid.to_world(cells) - place, axis=1) <= radius]
             for vid, pose in facade_viewpoints(grid, cells, run.viewpoint_distance_m, spacing):
@@ -421,7 +422,9 @@ class SignageAgent:
         there and read no sign of it (it comes back when the alignment moves its
         place: the map said where it was wrongly; with
         ``run.subgoal_retire_max_std_m``, only while the alignment places g
-        that well: a place 30 m off is not ruled out by looking 5 m round it). ``subgoal_std`` is how well the
+        that well: a place 30 m off is not ruled out by looking 5 m round it; with
+        ``run.retired_widen``, when the route has nothing else left, looked for
+        again farther round its place). ``subgoal_std`` is how well the
         found landmarks pin g down (the planner may weigh Eq. 3 by it); with
         ``run.subgoal_max_std_m`` set, None while that is too loose.
         """
@@ -436,6 +439,8 @@ class SignageAgent:
             for lid in patient:
                 del self._passed[lid]
             nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
+        if nxt is None and run.retired_widen is not None and self._widen_retired(found):
+            nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
         self.subgoal_std, self.next_id = None, nxt
         if nxt is None:
             return None
@@ -443,9 +448,11 @@ class SignageAgent:
         if not self.subgoals or self.subgoals[-1][1] != nxt:
             self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
         self.subgoal_std = self._position_std(T, nxt)
-        looked_at = self.place_viewpoint_id[nxt] in self.goals.visited
+        radius = self._radius(nxt)
+        # the predicted-place viewpoint looks at g's place only, not at the widened search round it
+        looked_at = radius == self.control.subgoal_seen_radius_m and self.place_viewpoint_id[nxt] in self.goals.visited
         pinned = run.subgoal_retire_max_std_m is None or self.subgoal_std <= run.subgoal_retire_max_std_m
-        if looked_at or (pinned and self._place_seen(g)):
+        if looked_at or (pinned and self._place_seen(g, radius)):
             how = "looked at from its predicted-place viewpoint" if looked_at else "seen"
             log.info("t=%.1f retiring landmark %s: its predicted place was %s and no sign of it read", t, nxt, how)
             self._passed[nxt] = g
@@ -463,6 +470,25 @@ class SignageAgent:
             return None
         return g
 
+    def _radius(self, lid: str | None) -> float:
+        """How far round its predicted place landmark ``lid``'s walls are looked at (m)."""
+        return self._look_radius.get(lid, self.control.subgoal_seen_radius_m)
+
+    def _widen_retired(self, found: set[str]) -> bool:
+        """Bring back, with a wider search (run.retired_widen), the landmarks retired by their seen place and
+        not found; True if any came back. One retired at control.retired_max_radius_m stays retired."""
+        widest = self.control.retired_max_radius_m
+        back = [
+            lid
+            for lid, where in self._passed.items()
+            if where is not None and lid not in found and self._radius(lid) < widest
+        ]
+        for lid in back:
+            self._look_radius[lid] = min(widest, self._radius(lid) * self.run.retired_widen)
+            del self._passed[lid]
+            log.info("landmark %s back on the route: its walls looked at within %.0f m", lid, self._look_radius[lid])
+        return bool(back)
+
     def _position_std(self, T: Similarity2D, lid: str) -> float:
         """Standard deviation (m) of where ``T`` puts landmark ``lid``: from the filter's covariance when the
         aligner keeps one, else from the found landmarks' layout (alignment.prediction_std)."""
@@ -471,14 +497,14 @@ class SignageAgent:
         sigma = max(self.run.landmark_sigma_m, T.rms)
         return float(prediction_std([self.venue_xy[i] for i in self.anchors], self.venue_xy[lid], sigma)[0])
 
-    def _place_seen(self, g: np.ndarray) -> bool:
-        """The walls where g's sign would be were in the camera's view (run.subgoal_retire_seen; control's seen
-        radius)."""
+    def _place_seen(self, g: np.ndarray, radius: float) -> bool:
+        """The walls within ``radius`` of where g's sign would be were in the camera's view
+        (run.subgoal_retire_seen)."""
         share = self.run.subgoal_retire_seen
         if share is None:
             return False
         c = self.control
-        walls, seen = self.coverage.seen_share(self.grid, self._looked_for_at(g), c.subgoal_seen_radius_m)
+        walls, seen = self.coverage.seen_share(self.grid, self._looked_for_at(g), radius)
         return walls * self.grid.resolution >= c.subgoal_seen_min_walls_m and seen >= share
 
     def _looked_for_at(self, g: np.ndarray) -> np.ndarray:
