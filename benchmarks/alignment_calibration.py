@@ -60,9 +60,11 @@ def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> dict[str, list[
     for n in range(2, len(right) + 1):
         anchors = right[:n]
         world_xy = np.array([r["centroid"][:2] for r in anchors])
+        anchor_map_xy = np.array([map_xy[r["landmark_id"]] for r in anchors])
+        spread = float(np.ptp(world_xy, axis=0).max())
         found = {r["landmark_id"] for r in anchors}
         for label, aligner in aligners.items():
-            T = aligner.fit(np.array([map_xy[r["landmark_id"]] for r in anchors]), world_xy, every, world_xy)
+            T = aligner.fit(anchor_map_xy, world_xy, every, world_xy)
             if T is None or T.covariance is None:
                 continue
             for lm in venue.landmarks:
@@ -72,7 +74,7 @@ def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> dict[str, list[
                 err = float(np.min(np.linalg.norm(np.array(signs[lm.name]) - p, axis=1)))
                 std = float(T.position_std(map_xy[lm.id][None])[0])
                 far = float(np.min(np.linalg.norm(world_xy - p, axis=1)))
-                out[label].append((name, err, std, far, n, float(np.ptp(world_xy, axis=0).max())))
+                out[label].append((name, err, std, far, n, spread))
     return out
 
 
@@ -93,7 +95,7 @@ def main() -> None:
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="also refit with the trial's config so overridden (e.g. aligner.params.distortion_prior_count=3)",
+        help="also refit with the trial's config so overridden (e.g. aligner.params.distortion_per_m=0.3)",
     )
     a = ap.parse_args()
     rows = defaultdict(list)

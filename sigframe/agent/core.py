@@ -433,14 +433,18 @@ class SignageAgent:
         # anchors keep the order landmarks were first found in (reading one again does not move it)
         last_id = self.last_id if run.route_from == "last_recognised" else next(reversed(anchors), None)
         self._bring_back_mispredicted(T, t)
-        nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
+
+        def next_on_route() -> str | None:
+            return self.route.next_after(last_id, found | set(self._passed)) if last_id else None
+
+        nxt = next_on_route()
         patient = {lid for lid, where in self._passed.items() if where is None}
         if nxt is None and patient - found:
             for lid in patient:
                 del self._passed[lid]
-            nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
+            nxt = next_on_route()
         if nxt is None and run.retired_widen is not None and self._widen_retired(found):
-            nxt = self.route.next_after(last_id, found | set(self._passed)) if last_id else None
+            nxt = next_on_route()
         self.subgoal_std, self.next_id = None, nxt
         if nxt is None:
             return None
@@ -448,11 +452,10 @@ class SignageAgent:
         if not self.subgoals or self.subgoals[-1][1] != nxt:
             self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
         self.subgoal_std = self._position_std(T, nxt)
-        radius = self._radius(nxt)
         # the predicted-place viewpoint looks at g's place only, not at the widened search round it
-        looked_at = radius == self.control.subgoal_seen_radius_m and self.place_viewpoint_id[nxt] in self.goals.visited
+        looked_at = nxt not in self._look_radius and self.place_viewpoint_id[nxt] in self.goals.visited
         pinned = run.subgoal_retire_max_std_m is None or self.subgoal_std <= run.subgoal_retire_max_std_m
-        if looked_at or (pinned and self._place_seen(g, radius)):
+        if looked_at or (pinned and self._place_seen(g, self._radius(nxt))):
             how = "looked at from its predicted-place viewpoint" if looked_at else "seen"
             log.info("t=%.1f retiring landmark %s: its predicted place was %s and no sign of it read", t, nxt, how)
             self._passed[nxt] = g
