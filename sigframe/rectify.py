@@ -23,7 +23,6 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
-from skimage.measure import LineModelND, ransac
 
 from .types import Observation, TextRegion, quad_box
 
@@ -97,16 +96,80 @@ def wall_planes(obs: Observation, p: WallViewParams, seed: int = 0) -> list[Wall
     for _ in range(2 * p.max_walls + 2):  # walls seen head-on are fitted, then passed over
         if len(planes) == p.max_walls or len(pts) < p.min_points:
             break
-        model, inliers = ransac(
-            pts[:, :2], LineModelND, min_samples=2, residual_threshold=p.inlier_m, max_trials=100, rng=rng
-        )
-        if model is None or inliers is None or inliers.sum() < p.min_points:
+        inliers = ransac_line(pts[:, :2], p.inlier_m, 100, rng)
+        if inliers is None or inliers.sum() < p.min_points:
             break
         on, pts = pts[inliers], pts[~inliers]
         plane = _plane(on, cam)
         if plane.incidence_deg >= p.min_incidence_deg:
             planes.append(plane)
     return planes
+
+
+def ransac_line(
+    xy: np.ndarray, threshold: float, max_trials: int, rng: np.random.Generator, chunk: int = 16
+) -> np.ndarray | None:
+    """The inliers (N,) of the best line through points ``xy`` (N, 2) by RANSAC, or None when none is found.
+
+    The decisions of scikit-image's ``ransac(xy, LineModelND, min_samples=2, residual_threshold=threshold,
+    max_trials=max_trials, rng=rng)``: the same pairs drawn from ``rng`` (left where that leaves it), the
+    most inliers with ties to the least squared residual, and its early stop once the best line's inlier
+    share makes an outlier-free pair certain in double precision. ``chunk`` pairs' lines are scored in one
+    matrix product rather than one call each: it ran on every frame's depth and took a sixth of an episode."""
+    n = len(xy)
+    if n < 2:
+        raise ValueError(f"a line needs 2 points, got {n}")
+    # scikit-image draws the pair of trial k + 1 before scoring trial k: rng is left after one more draw than
+    # the trials it ran, so each chunk's draws keep the generator's state before them to end where it ends
+    states: list[dict] = []
+    best, best_count, best_sum, trials, k = None, 0, math.inf, max_trials, 0
+    while k < trials:
+        lo = len(states)
+        pairs = []
+        for _ in range(min(chunk, max_trials - lo)):
+            states.append(rng.bit_generator.state)
+            pairs.append(rng.choice(n, 2, replace=False))
+        counts, sums, _ = _score_lines(xy, np.array(pairs), threshold)
+        while k < min(trials, len(states)):
+            c, r2 = counts[k - lo], sums[k - lo]
+            k += 1
+            if c > best_count or (c == best_count and r2 < best_sum):
+                best, best_count, best_sum = pairs[k - 1 - lo], int(c), float(r2)
+                trials = min(trials, _trials_for_certainty(best_count, n))
+                if best_sum <= 0:
+                    trials = k
+    if len(states) > k + 1:
+        rng.bit_generator.state = states[k + 1]
+    elif len(states) == k:
+        rng.choice(n, 2, replace=False)
+    if best is None or best_count == 0:
+        return None
+    return _score_lines(xy, best[None], threshold)[2][0]
+
+
+def _score_lines(xy: np.ndarray, pairs: np.ndarray, threshold: float):
+    """For the line through each pair of points (M, 2 indices): its inlier count, the sum of the squared
+    distances of all points to it, and its inlier mask (M, N). Two equal points make no line: the
+    distances are to the point (as LineModelND has it)."""
+    a, b = xy[pairs[:, 0]], xy[pairs[:, 1]]
+    direction = b - a
+    norm = np.hypot(direction[:, 0], direction[:, 1])
+    degenerate = norm == 0
+    normal = np.stack([direction[:, 1], -direction[:, 0]], axis=1) / np.where(degenerate, 1, norm)[:, None]
+    origin = (a + b) / 2
+    distance = np.abs(xy @ normal.T - np.einsum("ij,ij->i", origin, normal))  # (N, M)
+    for m in np.flatnonzero(degenerate):
+        distance[:, m] = np.hypot(xy[:, 0] - origin[m, 0], xy[:, 1] - origin[m, 1])
+    inliers = (distance < threshold).T
+    return np.count_nonzero(inliers, axis=1), np.einsum("ij,ij->j", distance, distance), inliers
+
+
+def _trials_for_certainty(inliers: int, n: int) -> float:
+    """scikit-image's dynamic trial count for pairs at stop probability 1: the pairs it takes until an
+    outlier-free one is certain to double precision."""
+    eps = np.spacing(1)
+    miss = min(max(1 - (inliers / n) ** 2, eps), 1 - eps)
+    return math.ceil(math.log(eps) / math.log(miss))
 
 
 def _plane(on: np.ndarray, cam: np.ndarray) -> WallPlane:

@@ -121,3 +121,49 @@ def test_a_view_keeps_the_reading_with_more_confident_characters_in_the_cameras_
     assert read.text == "Krys" and np.allclose(read.quad, camera_quad, atol=1.0)  # back in the camera's pixels
     head_on = WallViewParams(min_incidence_deg=80)  # the sign is nearer its normal than that: the camera's stays
     assert [r.text for r in spot_with_wall_views(k_or_krys, obs, head_on)] == ["K"]
+
+
+def _wall_points(seed: int) -> np.ndarray:
+    """Points (N, 2) of a frame's walls seen from above: up to three noisy lines and clutter; some repeated."""
+    g = np.random.default_rng(seed)
+    n = int(g.integers(30, 3000))
+    parts = []
+    for _ in range(int(g.integers(1, 4))):
+        m, angle, origin = int(n * g.uniform(0.1, 0.6)), g.uniform(0, math.pi), g.uniform(-5, 5, 2)
+        along, normal = np.array([math.cos(angle), math.sin(angle)]), np.array([-math.sin(angle), math.cos(angle)])
+        parts.append(origin + g.uniform(-4, 4, (m, 1)) * along + g.normal(0, 0.02, (m, 1)) * normal)
+    parts.append(g.uniform(-6, 6, (max(2, n - sum(map(len, parts))), 2)))
+    xy = np.concatenate(parts)
+    return np.round(xy, 2) if seed % 2 else xy  # rounded: equal points, which make no line
+
+
+def test_the_one_pass_ransac_makes_scikit_images_decisions_and_leaves_the_generator_where_it_does():
+    import warnings
+
+    from skimage.measure import LineModelND, ransac
+
+    from sigframe.rectify import ransac_line
+
+    stops = 0
+    for seed in range(40):
+        xy = _wall_points(seed)
+        ours, theirs = np.random.default_rng(seed), np.random.default_rng(seed)
+        for _ in range(3):  # walls fitted in turn from one generator, as wall_planes does
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                model, expected = ransac(
+                    xy, LineModelND, min_samples=2, residual_threshold=0.06, max_trials=100, rng=theirs
+                )
+            inliers = ransac_line(xy, 0.06, 100, ours)
+            assert (inliers is None) == (model is None), seed
+            if inliers is None:
+                break
+            np.testing.assert_array_equal(inliers, expected)
+            assert ours.bit_generator.state == theirs.bit_generator.state, seed
+            stops += inliers.mean() > 0.6  # an outlier-free pair is then certain within 100: it stops early
+            if (~inliers).sum() < 2:
+                break
+            xy = xy[~inliers]
+    assert stops > 0
+    with pytest.raises(ValueError, match="a line needs 2 points, got 1"):
+        ransac_line(np.zeros((1, 2)), 0.06, 100, np.random.default_rng(0))
