@@ -236,7 +236,17 @@ class ControlSection(BaseModel):
         "turns less), for a robot pressed into a corner that straight back is blocked too",
     )
     backoff_s: float = Field(2.0, gt=0, le=60, description="how long a backing-up lasts (simulated seconds)")
-    backoff_speed: float = Field(0.2, gt=0, le=5, description="backing-up speed (m/s)")
+    backoff_speed: float = Field(0.2, gt=0, le=5, description="backing-up speed (m/s), and retracing speed")
+    retrace_after_backoffs: int | None = Field(
+        None,
+        ge=1,
+        le=100,
+        description="back-offs within retrace_window_s and 1 m of each other after which the robot drives back "
+        "along its own track for retrace_m instead: a pocket entered through a neck the map draws a little "
+        "off is left the way it was entered, which was free (beyond the paper; None: never)",
+    )
+    retrace_window_s: float = Field(60.0, gt=0, le=3600, description="how recent the back-offs that call for a retrace")
+    retrace_m: float = Field(5.0, gt=0, le=100, description="how far back along its track a retrace drives (m)")
     stuck_min_s: float = Field(
         120.0,
         ge=0,

@@ -1533,6 +1533,59 @@ def test_a_robot_pressed_into_a_corner_backs_off_along_the_most_open_way_not_int
             assert moved >= moved_at_least and pose.x < start.x and pose.y > start.y
 
 
+def test_a_robot_wedged_again_and_again_in_a_pocket_drives_back_out_along_its_own_track():
+    """Grand'Place k9 (ours-open-world-onward, start 0, seed 1): the robot drove into a 1.2 m alcove at 894 s
+    through a neck the map drew 0.1 m off. Each path out cut the neck's corner into its wall, each back-off
+    along the open line went back into the alcove, and it stayed there for 900 s (111 back-offs). With
+    control.retrace_after_backoffs it drives back along its own track, which was free, and does not cut its
+    corners; its loops (the back-and-forth while wedged) are cut out."""
+    from sigframe.types import VelocityCommand
+
+    grid = OccupancyGrid.empty((0, 0, 10, 8), 0.1)
+    lo = grid.log_odds
+    lo[:] = 3.0
+    lo[40:60, 0:56] = -2.0  # a 2 m corridor along y = 5 ...
+    lo[15:60, 44:56] = -2.0  # ... and a pocket off it to the south, x 4.4-5.6, down to y = 1.5
+    lo[:, 1:10] = 0.0  # unknown at the corridor's west end (walls round it): a frontier to go to
+    track = [(x, 5.0) for x in np.arange(1.6, 5.0, 0.2)] + [(5.0, y) for y in np.arange(5.0, 2.0, -0.2)]
+    wedged = Pose2D(5.0, 2.0, -math.pi / 2)
+
+    def wedge(keeper, t0):
+        for t, (x, y) in enumerate(track):  # driven in
+            keeper.update(grid, Pose2D(x, y, 0.0), t0 + t, False, [], None)
+        t = t0 + len(track)
+        for k in range(40):  # bumped at every step, moved only by the back-offs' 0.3 m, back and forth
+            pose = Pose2D(5.0, 2.0 + 0.3 * (k % 2), -math.pi / 2) if k % 5 == 0 else wedged
+            keeper.update(grid, pose, t + k, True, [], None)
+            if keeper.retraces:
+                return t + k, pose
+        return None, None
+
+    stays = _keeper(backoff_after_bumps=2, backoff_heading="open")
+    assert wedge(stays, 0.0)[0] is None and stays.retraces == 0 and stays.backoffs >= 5  # what it did before
+    keeper = _keeper(backoff_after_bumps=2, backoff_heading="open", retrace_after_backoffs=3, retrace_m=5.0)
+    t, pose = wedge(keeper, 0.0)
+    assert t is not None and keeper.retraces == 1 and keeper.backoffs == 2
+    way = keeper._retrace
+    driven = sum(math.dist(a, b) for a, b in zip([(pose.x, pose.y), *way], way))
+    assert 5.0 <= driven < 5.3 and way[-1][1] == pytest.approx(5.0)  # up the pocket, then along the corridor
+    assert all(b[1] > a[1] for a, b in zip(way, way[1:]) if b[0] > 4.9)  # no going back and forth
+    end, bumps, commands, path = way[-1], 0, [], [(pose.x, pose.y)]
+    for step in range(60):
+        keeper.update(grid, pose, t + step, False, [], None)
+        if not keeper._retrace:
+            break
+        commands.append(keeper.command(pose))
+        pose = _drive(grid, pose, commands[-1])
+        bumps += math.dist((pose.x, pose.y), path[-1]) < 1e-9 and commands[-1].v > 0
+        path.append((pose.x, pose.y))
+    assert not keeper._retrace  # done within its time
+    keeper.update(grid, pose, t + 100.0, False, [], None)  # the goals set aside while wedged are back
+    assert keeper.path is not None and keeper.path[-1][0] < 2.0  # on to the frontier at the corridor's end
+    assert all(isinstance(c, VelocityCommand) and c.v >= 0 for c in commands)  # turning, or driving ahead
+    assert math.dist((pose.x, pose.y), end) < 0.15 and bumps == 0  # round the corner, not through it
+
+
 def test_a_robot_touching_a_wall_drives_to_where_its_path_begins_before_following_it():
     """Grand'Place k9 (ours-open-world-calibrated, start 0, seed 0): the robot touched a wall ending 0.3 m
     ahead of it, its goal past the wall's end. The planner began the path at the nearest cell the path radius

@@ -566,6 +566,7 @@ class SignageAgent:
             "replan_ms_median": _median(self.goals.replan_ms),
             "tight_path_attempts": self.goals.tight_paths,
             "backoffs": self.goals.backoffs,
+            "retraces": self.goals.retraces,
             "perception_ms_median": _median(self.perception_ms),
             "alignment": None
             if T is None

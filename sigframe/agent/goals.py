@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -27,6 +28,11 @@ if TYPE_CHECKING:
     from ..components import FrontierDetector, PathPlanner, Planner
     from ..config import ControlSection, RunSection
     from ..mapping import OccupancyGrid
+
+
+TRACK_POINTS = 2000  # poses kept for a retrace: at least 100 m of driving at the 5 cm they are kept apart
+TRACK_SPACING_M = 0.05
+LOOP_M = 0.1  # a track point this near an earlier one of the way back closes a loop (cut out of it)
 
 
 @dataclass
@@ -66,6 +72,13 @@ class GoalKeeper:
     _backoff_turn_until: float = -1e9  # control.backoff_heading open: turning to the way out until then
     _backoff_way: tuple[float, float] = (0.0, -1.0)  # the heading (rad) to travel, +1 forwards or -1 backwards
     backoffs: int = 0  # times the robot backed up, wedged
+    # control.retrace_after_backoffs: where the robot has been (its own poses, oldest first), the recent
+    # back-offs (t, x, y), and the way back along its track being driven (nearest point first)
+    _track: deque = field(default_factory=lambda: deque(maxlen=TRACK_POINTS))
+    _wedged_at: list[tuple[float, float, float]] = field(default_factory=list)
+    _retrace: list[tuple[float, float]] = field(default_factory=list)
+    _retrace_until: float = -1e9
+    retraces: int = 0  # times the robot drove back along its track, wedged again and again in one place
     _t: float = 0.0
     _goal_started: float = 0.0
     _goal_d0: float = 0.0
@@ -98,6 +111,9 @@ class GoalKeeper:
         ``subgoal_std`` (m): how uncertain the aligned venue map's g is, for planners that weigh it."""
         self.replanned = False
         self._t = t
+        self._note_track(pose)
+        if self._retracing(pose, t):
+            return None
         reached = self._reached_now = self._reached(pose)
         self._back_off_if_wedged(grid, pose, bumped, t)
         self._count_bumps(bumped, reached, t)
@@ -138,6 +154,8 @@ class GoalKeeper:
     def command(self, pose: Pose2D) -> VelocityCommand | PathCommand:
         """Follow the path; at a reached viewpoint turn to face its sign; without a path turn in place to see more;
         wedged, back up."""
+        if self._retrace:
+            return self._retrace_command(pose)
         if self._t < self._backoff_until:
             return self._backoff_command(pose)
         if self.path is None or self.goal is None:
@@ -182,6 +200,8 @@ class GoalKeeper:
         if c.backoff_after_bumps is None or self._bumped_in_a_row < c.backoff_after_bumps:
             return
         self._bumped_in_a_row, turn_s = 0, 0.0
+        if self._retrace_if_wedged_again(pose, t):
+            return
         self._backoff_way = (pose.yaw + math.pi, -1.0)
         if c.backoff_heading == "open":
             self._backoff_way = self._way_out(grid, pose)
@@ -204,6 +224,69 @@ class GoalKeeper:
         turns = np.array([abs(_turn_to(w, pose)) for w in ways])
         near_best = np.concatenate([open_m, open_m]) >= 0.9 * float(open_m.max())
         return ways[int(np.argmin(np.where(near_best, turns, np.inf)))]
+
+    def _note_track(self, pose: Pose2D) -> None:
+        if not self._track or math.dist(self._track[-1], (pose.x, pose.y)) >= TRACK_SPACING_M:
+            self._track.append((pose.x, pose.y))
+
+    def _retrace_if_wedged_again(self, pose: Pose2D, t: float) -> bool:
+        """With control.retrace_after_backoffs: wedged that often lately within 1 m, start driving back along
+        the track (backing off along the map's open line leads back into the pocket whose neck the map closes
+        or draws off); True if it started."""
+        c, here = self.control, (pose.x, pose.y)
+        if c.retrace_after_backoffs is None:
+            return False
+        recent = [w for w in self._wedged_at if t - w[0] <= c.retrace_window_s and math.dist(w[1:], here) <= 1.0]
+        self._wedged_at = [*recent, (t, *here)]
+        if len(self._wedged_at) < c.retrace_after_backoffs:
+            return False
+        way = self._way_back(here)
+        if not way:
+            return False
+        self._retrace, self._wedged_at = way, []
+        length = sum(math.dist(a, b) for a, b in zip([here, *way], way))
+        turns = len(way) * math.pi / self.robot.omega_max  # at most a half turn at each point, a generous bound
+        self._retrace_until = t + 2 * length / c.backoff_speed + turns
+        self.retraces += 1
+        return True
+
+    def _way_back(self, here: tuple[float, float]) -> list[tuple[float, float]]:
+        """The track from ``here`` back to where the robot was control.retrace_m of driving ago, its loops cut
+        out (the back-and-forth of being wedged): each point was free for the robot's body."""
+        way, driven = [here], [0.0]
+        for p in reversed(self._track):
+            if math.dist(p, way[-1]) < LOOP_M:
+                continue
+            loop = next((k for k in range(len(way) - 1) if math.dist(p, way[k]) < LOOP_M), None)
+            if loop is not None:
+                del way[loop + 1 :], driven[loop + 1 :]
+                continue
+            driven.append(driven[-1] + math.dist(way[-1], p))
+            way.append(p)
+            if driven[-1] >= self.control.retrace_m:
+                break
+        return way[1:]
+
+    def _retracing(self, pose: Pose2D, t: float) -> bool:
+        """Whether a retrace is under way: points reached are passed; done at the last one or when its time is
+        up, and the goal's path is planned again from where it ends."""
+        while self._retrace and math.dist(self._retrace[0], (pose.x, pose.y)) < LOOP_M:
+            self._retrace.pop(0)
+        if self._retrace and t >= self._retrace_until:
+            self._retrace = []
+        if not self._retrace and self._retrace_until > -1e9:
+            self._retrace_until, self.path = -1e9, None
+        return bool(self._retrace)
+
+    def _retrace_command(self, pose: Pose2D) -> VelocityCommand:
+        """Turn in place to the next point of the way back, then drive straight to it (no corner cut)."""
+        x, y = self._retrace[0]
+        err = (math.atan2(y - pose.y, x - pose.x) - pose.yaw + math.pi) % (2 * math.pi) - math.pi
+        omega = float(np.clip(err / self.run.step_s, -self.robot.omega_max, self.robot.omega_max))
+        if abs(err) > math.radians(10):
+            return VelocityCommand(0.0, omega)
+        v = min(self.control.backoff_speed, math.dist((x, y), (pose.x, pose.y)) / self.run.step_s)
+        return VelocityCommand(v, omega)
 
     def _backoff_command(self, pose: Pose2D) -> VelocityCommand:
         direction = self._backoff_way[1]
