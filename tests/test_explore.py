@@ -1570,6 +1570,7 @@ def test_a_robot_wedged_again_and_again_in_a_pocket_drives_back_out_along_its_ow
     driven = sum(math.dist(a, b) for a, b in zip([(pose.x, pose.y), *way], way))
     assert 5.0 <= driven < 5.3 and way[-1][1] == pytest.approx(5.0)  # up the pocket, then along the corridor
     assert all(b[1] > a[1] for a, b in zip(way, way[1:]) if b[0] > 4.9)  # no going back and forth
+    assert keeper._track[-1] == way[-1]  # the track now ends where the way back does: not retraced twice
     end, bumps, commands, path = way[-1], 0, [], [(pose.x, pose.y)]
     for step in range(60):
         keeper.update(grid, pose, t + step, False, [], None)

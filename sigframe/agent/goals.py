@@ -111,9 +111,9 @@ class GoalKeeper:
         ``subgoal_std`` (m): how uncertain the aligned venue map's g is, for planners that weigh it."""
         self.replanned = False
         self._t = t
-        self._note_track(pose)
         if self._retracing(pose, t):
             return None
+        self._note_track(pose)
         reached = self._reached_now = self._reached(pose)
         self._back_off_if_wedged(grid, pose, bumped, t)
         self._count_bumps(bumped, reached, t)
@@ -240,9 +240,11 @@ class GoalKeeper:
         self._wedged_at = [*recent, (t, *here)]
         if len(self._wedged_at) < c.retrace_after_backoffs:
             return False
-        way = self._way_back(here)
+        way, kept = self._way_back(here)
         if not way:
             return False
+        while len(self._track) > kept:  # driven back over: the track ends where the way back does
+            self._track.pop()
         self._retrace, self._wedged_at = way, []
         length = sum(math.dist(a, b) for a, b in zip([here, *way], way))
         turns = len(way) * math.pi / self.robot.omega_max  # at most a half turn at each point, a generous bound
@@ -250,14 +252,17 @@ class GoalKeeper:
         self.retraces += 1
         return True
 
-    def _way_back(self, here: tuple[float, float]) -> list[tuple[float, float]]:
+    def _way_back(self, here: tuple[float, float]) -> tuple[list[tuple[float, float]], int]:
         """The track from ``here`` back to where the robot was control.retrace_m of driving ago, its loops cut
-        out (the back-and-forth of being wedged): each point was free for the robot's body."""
-        way, driven = [here], [0.0]
-        for p in reversed(self._track):
+        out (the back-and-forth of being wedged): each point was free for the robot's body. With it, how many
+        track points lead up to the way's end (the track as it will be once the way is driven)."""
+        track = list(self._track)
+        way, driven, kept = [here], [0.0], len(track)
+        for k in range(len(track) - 1, -1, -1):
+            p, kept = track[k], k + 1  # once the way is driven the robot is back at p (or within LOOP_M of it)
             if math.dist(p, way[-1]) < LOOP_M:
                 continue
-            loop = next((k for k in range(len(way) - 1) if math.dist(p, way[k]) < LOOP_M), None)
+            loop = next((j for j in range(len(way) - 1) if math.dist(p, way[j]) < LOOP_M), None)
             if loop is not None:
                 del way[loop + 1 :], driven[loop + 1 :]
                 continue
@@ -265,7 +270,7 @@ class GoalKeeper:
             way.append(p)
             if driven[-1] >= self.control.retrace_m:
                 break
-        return way[1:]
+        return way[1:], kept
 
     def _retracing(self, pose: Pose2D, t: float) -> bool:
         """Whether a retrace is under way: points reached are passed; done at the last one or when its time is
