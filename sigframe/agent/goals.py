@@ -8,7 +8,9 @@ viewpoints once looked at (reached, then turned to face the sign) or given
 up, and reports ``explored`` (no frontier and no viewpoint left at all, two
 replannings in a row) and
 ``stuck`` (``run.stuck_limit`` planning failures in a row, over at least
-``control.stuck_min_s``). Every threshold is a field of the config's ``control`` section.
+``control.stuck_min_s``). A robot wedged against a wall backs off, and one wedged
+again and again in one place drives back out along its own track. Every threshold
+is a field of the config's ``control`` section.
 """
 
 from __future__ import annotations
@@ -153,7 +155,7 @@ class GoalKeeper:
 
     def command(self, pose: Pose2D) -> VelocityCommand | PathCommand:
         """Follow the path; at a reached viewpoint turn to face its sign; without a path turn in place to see more;
-        wedged, back up."""
+        wedged, back up; wedged again and again in one place, drive back along the track."""
         if self._retrace:
             return self._retrace_command(pose)
         if self._t < self._backoff_until:
