@@ -164,7 +164,7 @@ def _score_lines(xy: np.ndarray, pairs: np.ndarray, threshold: float):
     return np.count_nonzero(inliers, axis=1), np.einsum("ij,ij->j", distance, distance), inliers
 
 
-def _trials_for_certainty(inliers: int, n: int) -> float:
+def _trials_for_certainty(inliers: int, n: int) -> int:
     """scikit-image's dynamic trial count for pairs at stop probability 1: the pairs it takes until an
     outlier-free one is certain to double precision."""
     eps = np.spacing(1)
