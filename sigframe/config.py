@@ -97,6 +97,15 @@ class RunSection(BaseModel):
         description="a next landmark not recognised this long after the robot came within control.subgoal_near_m of "
         "where the aligned map puts it is passed over until the rest of the route is done (null: never)",
     )
+    subgoal_budget_factor: float | None = Field(
+        None,
+        gt=0,
+        le=1000,
+        description="a next landmark g not recognised after pulling the robot this many times the drive to it "
+        "(at v_max, from where the robot was when g became it; at least control.subgoal_budget_min_s) is passed "
+        "over as by subgoal_patience_s: one the robot cannot get near or cannot read does not hold the search "
+        "(beyond the paper; null: never)",
+    )
     subgoal_retire_seen: float | None = Field(
         None,
         gt=0,
@@ -332,6 +341,9 @@ class ControlSection(BaseModel):
         gt=0,
         le=1000,
         description="a predicted place with less wall mapped around it than this (m of wall cells) is not seen yet",
+    )
+    subgoal_budget_min_s: float = Field(
+        120.0, gt=0, le=86400, description="the least time run.subgoal_budget_factor gives a next landmark"
     )
     subgoal_near_m: float = Field(
         8.0,

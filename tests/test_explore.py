@@ -848,6 +848,8 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1, frontiers=[])
     agent.place_viewpoint_id = {lm.id: -1 - k for k, lm in enumerate(venue.landmarks)}
     agent.subgoal, agent.next_id = None, None
+    agent.timed_out, agent._g_since = [], None
+    agent.robot = SimpleNamespace(v_max=0.8)
     return agent
 
 
@@ -895,6 +897,36 @@ def test_an_unrecognisable_next_landmark_is_passed_over_then_revisited():
     # once the rest of the route is found, L2 comes back
     assert _subgoal(agent, "L4", {"L0", "L1", "L3", "L4"}, T, at_l2, 200.0) == pytest.approx([20.0, 0.0])
     assert [s[1] for s in agent.subgoals] == ["L2", "L3", "L2"]
+
+
+def test_a_next_landmark_that_holds_the_pull_too_long_is_passed_over_and_comes_back_when_the_rest_are_done():
+    """Grand'Place k9 (ours-open-world-onward, start 1, seed 0): g was the library, whose sign the mall barely
+    shows, from 414 s to 1498 s; the robot never stood near its place for the patience, and the loose
+    alignment never let its seen place retire it. With run.subgoal_budget_factor it is passed over once it has
+    pulled the robot that many times the drive to it (at least control.subgoal_budget_min_s)."""
+    venue, route, venue_xy = _line_venue()  # L2 predicted at (20, 0) under T
+    T, far = Similarity2D(0.1, 0.0, (0.0, 0.0)), Pose2D(-60.0, 0.0, 0.0)  # 80 m away: 100 s at 0.8 m/s
+    for budget in (None, 3.0):
+        agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_budget_factor=budget)
+        held = [_subgoal(agent, "L1", {"L0", "L1"}, T, far, t) for t in (100.0, 250.0, 399.0)]
+        assert all(g == pytest.approx([20.0, 0.0]) for g in held)  # 3 x 100 s: not yet
+        later = _subgoal(agent, "L1", {"L0", "L1"}, T, far, 401.0)
+        if budget is None:  # the paper: g holds, however long it takes
+            assert later == pytest.approx([20.0, 0.0]) and agent.timed_out == []
+            continue
+        assert agent.timed_out == [(401.0, "shop2")]
+        assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 402.0) == pytest.approx([30.0, 0.0])  # on to L3
+        assert agent._g_since[0] == "L3" and agent._g_since[1] == 402.0  # its own time starts
+        # L3 and L4 found: the route has nothing else left, L2 comes back with its time started again
+        assert _subgoal(agent, "L4", {"L0", "L1", "L3", "L4"}, T, far, 500.0) == pytest.approx([20.0, 0.0])
+        assert agent._g_since == ("L2", 500.0, pytest.approx(80.0))
+    near = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_budget_factor=3.0)
+    close = Pose2D(16.0, 0.0, 0.0)  # 4 m away: the budget's floor, 120 s, applies
+    assert _subgoal(near, "L1", {"L0", "L1"}, T, close, 100.0) == pytest.approx([20.0, 0.0])
+    assert _subgoal(near, "L1", {"L0", "L1"}, T, close, 219.0) == pytest.approx([20.0, 0.0])
+    _subgoal(near, "L1", {"L0", "L1"}, T, close, 221.0)
+    assert near.timed_out == [(221.0, "shop2")]
+    assert _subgoal(near, "L1", {"L0", "L1"}, T, close, 222.0) == pytest.approx([30.0, 0.0])
 
 
 def test_reading_a_found_landmark_again_swings_g_back_unless_the_route_goes_on_from_the_last_found():

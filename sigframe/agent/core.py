@@ -123,6 +123,10 @@ class SignageAgent:
         self._passed: dict[str, np.ndarray | None] = {}
         self._look_radius: dict[str, float] = {}  # m, a retired landmark's widened search (run.retired_widen)
         self.retired: list[tuple[float, str]] = []  # t, name of each landmark retired by a seen place
+        self.timed_out: list[
+            tuple[float, str]
+        ] = []  # t, name of each landmark passed over by run.subgoal_budget_factor
+        self._g_since: tuple[str, float, float] | None = None  # g's landmark, since when, how far it was then (m)
         self.coverage = CameraCoverage(control.read_range_m, max_incidence_deg=control.read_max_incidence_deg)
         self._facades: tuple[float, list[Viewpoint]] = (-math.inf, [])  # when made, and the facade viewpoints
         self._rejected: set[tuple[str, int]] = set()  # (name, text instance) the alignment judged false
@@ -424,7 +428,10 @@ class SignageAgent:
         ``run.subgoal_retire_max_std_m``, only while the alignment places g
         that well: a place 30 m off is not ruled out by looking 5 m round it; with
         ``run.retired_widen``, when the route has nothing else left, looked for
-        again farther round its place). ``subgoal_std`` is how well the
+        again farther round its place), and, with ``run.subgoal_budget_factor``,
+        once it has pulled the robot that many times the drive to it without
+        being recognised (wherever the robot is: a landmark it cannot get near or
+        cannot read does not hold the search; it comes back as by patience). ``subgoal_std`` is how well the
         found landmarks pin g down (the planner may weigh Eq. 3 by it); with
         ``run.subgoal_max_std_m`` set, None while that is too loose.
         """
@@ -451,6 +458,8 @@ class SignageAgent:
         g = T.apply(self.venue_xy[nxt])[0]
         if not self.subgoals or self.subgoals[-1][1] != nxt:
             self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
+        if self._g_since is None or self._g_since[0] != nxt:
+            self._g_since = (nxt, t, math.hypot(g[0] - pose.x, g[1] - pose.y))
         self.subgoal_std = self._position_std(T, nxt)
         # the predicted-place viewpoint looks at g's place only, not at the widened search round it
         looked_at = nxt not in self._look_radius and self.place_viewpoint_id[nxt] in self.goals.visited
@@ -469,9 +478,22 @@ class SignageAgent:
                 log.info("t=%.1f passing over landmark %s: not recognised near its predicted place", t, nxt)
                 self._passed[nxt] = None
                 self._near_since.pop(nxt)
+        if nxt not in self._passed and self._over_budget(t):
+            log.info("t=%.1f passing over landmark %s: not recognised in the time given to it", t, nxt)
+            self._passed[nxt] = None
+            self.timed_out.append((t, self.venue.landmark(nxt).name))
+            self._g_since = None  # should it come back, its time starts again
         if run.subgoal_max_std_m is not None and self.subgoal_std > run.subgoal_max_std_m:
             return None
         return g
+
+    def _over_budget(self, t: float) -> bool:
+        """g has pulled the robot longer than run.subgoal_budget_factor allows (see _subgoal)."""
+        factor = self.run.subgoal_budget_factor
+        if factor is None or self._g_since is None:
+            return False
+        _, since, distance = self._g_since
+        return t - since > max(self.control.subgoal_budget_min_s, factor * distance / self.robot.v_max)
 
     def _radius(self, lid: str | None) -> float:
         """How far round its predicted place landmark ``lid``'s walls are looked at (m)."""
@@ -563,6 +585,7 @@ class SignageAgent:
             "landmarks_dropped": [{"t": t, "name": name} for t, name in self.dropped],
             "landmarks_restored": [{"t": t, "name": name} for t, name in self.restored],
             "landmarks_retired": [{"t": t, "name": name} for t, name in self.retired],
+            "landmarks_timed_out": [{"t": t, "name": name} for t, name in self.timed_out],
             "replan_ms_median": _median(self.goals.replan_ms),
             "tight_path_attempts": self.goals.tight_paths,
             "backoffs": self.goals.backoffs,
