@@ -123,9 +123,8 @@ class SignageAgent:
         self._passed: dict[str, np.ndarray | None] = {}
         self._look_radius: dict[str, float] = {}  # m, a retired landmark's widened search (run.retired_widen)
         self.retired: list[tuple[float, str]] = []  # t, name of each landmark retired by a seen place
-        self.timed_out: list[
-            tuple[float, str]
-        ] = []  # t, name of each landmark passed over by run.subgoal_budget_factor
+        # t, name of each landmark passed over by run.subgoal_budget_factor
+        self.timed_out: list[tuple[float, str]] = []
         self._g_since: tuple[str, float, float] | None = None  # g's landmark, since when, how far it was then (m)
         self.coverage = CameraCoverage(control.read_range_m, max_incidence_deg=control.read_max_incidence_deg)
         self._facades: tuple[float, list[Viewpoint]] = (-math.inf, [])  # when made, and the facade viewpoints
