@@ -79,7 +79,7 @@ class GoalKeeper:
     _track: deque = field(default_factory=lambda: deque(maxlen=TRACK_POINTS))
     _wedged_at: list[tuple[float, float, float]] = field(default_factory=list)
     _retrace: list[tuple[float, float]] = field(default_factory=list)
-    _retrace_until: float = -1e9
+    _retrace_until: float | None = None
     retraces: int = 0  # times the robot drove back along its track, wedged again and again in one place
     _t: float = 0.0
     _goal_started: float = 0.0
@@ -163,9 +163,7 @@ class GoalKeeper:
         if self.path is None or self.goal is None:
             return VelocityCommand(0.0, self.control.recovery_omega)
         if self._reached_now and self.goal.yaw is not None:
-            err = (self.goal.yaw - pose.yaw + math.pi) % (2 * math.pi) - math.pi
-            omega = self.robot.omega_max
-            return VelocityCommand(0.0, float(np.clip(err / self.run.step_s, -omega, omega)))
+            return VelocityCommand(0.0, self._turn_rate(_turn_to((self.goal.yaw, 1.0), pose)))
         if self._entry is not None:
             if math.dist(self._entry, (pose.x, pose.y)) > self._entry_tolerance_m:
                 # straight to where the path begins first: a follower looking ahead along the path from a robot
@@ -188,7 +186,7 @@ class GoalKeeper:
             return False
         if self._reached_at is None or self._reached_at[0] != self.goal:
             self._reached_at = (self.goal, t)
-        err = abs((yaw - pose.yaw + math.pi) % (2 * math.pi) - math.pi)
+        err = abs(_turn_to((yaw, 1.0), pose))
         one_turn = 2 * math.pi / self.robot.omega_max + 2 * self.run.step_s
         return err > math.radians(self.control.face_tolerance_deg) and t - self._reached_at[1] <= one_turn
 
@@ -281,24 +279,27 @@ class GoalKeeper:
             self._retrace.pop(0)
         if self._retrace and t >= self._retrace_until:
             self._retrace = []
-        if not self._retrace and self._retrace_until > -1e9:
-            self._retrace_until, self.path = -1e9, None
+        if not self._retrace and self._retrace_until is not None:  # just ended
+            self._retrace_until, self.path = None, None
         return bool(self._retrace)
 
     def _retrace_command(self, pose: Pose2D) -> VelocityCommand:
         """Turn in place to the next point of the way back, then drive straight to it (no corner cut)."""
         x, y = self._retrace[0]
-        err = (math.atan2(y - pose.y, x - pose.x) - pose.yaw + math.pi) % (2 * math.pi) - math.pi
-        omega = float(np.clip(err / self.run.step_s, -self.robot.omega_max, self.robot.omega_max))
+        err = _turn_to((math.atan2(y - pose.y, x - pose.x), 1.0), pose)
+        omega = self._turn_rate(err)
         if abs(err) > math.radians(10):
             return VelocityCommand(0.0, omega)
         v = min(self.control.backoff_speed, math.dist((x, y), (pose.x, pose.y)) / self.run.step_s)
         return VelocityCommand(v, omega)
 
+    def _turn_rate(self, err: float) -> float:
+        """The turn rate (rad/s) that closes a heading error of ``err`` (rad) in one step, at most omega_max."""
+        return float(np.clip(err / self.run.step_s, -self.robot.omega_max, self.robot.omega_max))
+
     def _backoff_command(self, pose: Pose2D) -> VelocityCommand:
         direction = self._backoff_way[1]
-        err = _turn_to(self._backoff_way, pose)
-        omega = float(np.clip(err / self.run.step_s, -self.robot.omega_max, self.robot.omega_max))
+        omega = self._turn_rate(_turn_to(self._backoff_way, pose))
         if self._t < self._backoff_turn_until:
             return VelocityCommand(0.0, omega)
         if self.control.backoff_heading == "reverse":
