@@ -70,7 +70,7 @@ def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> dict[str, list[
             for lm in venue.landmarks:
                 if lm.id in found or lm.name not in signs:
                     continue
-                p = T.apply(map_xy[lm.id][None])[0]
+                p = T.place(map_xy[lm.id][None])[0]
                 err = float(np.min(np.linalg.norm(np.array(signs[lm.name]) - p, axis=1)))
                 std = float(T.position_std(map_xy[lm.id][None])[0])
                 far = float(np.min(np.linalg.norm(world_xy - p, axis=1)))

@@ -230,6 +230,44 @@ def test_a_distorted_venue_maps_places_far_from_every_anchor_are_known_to_be_loo
     assert loose.position_std(map_xy[:1]) == pytest.approx(plain.position_std(map_xy[:1]))
 
 
+def test_a_residual_bend_is_sure_beside_the_landmarks_and_falls_back_to_its_prior_far_from_them():
+    from sigframe.alignment import ResidualBend
+
+    inputs = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])
+    residuals = np.array([[4.0, 0.0], [4.0, 0.0], [4.0, 0.0]])  # the map is drawn 4 m off there
+    bend = ResidualBend.fit(inputs, residuals, std_m=5.0, length_m=30.0, noise_m=1.0)
+    near, far = np.array([[5.0, 5.0]]), np.array([[300.0, 0.0]])
+    assert bend.mean(near)[0] == pytest.approx([4.0, 0.0], abs=0.3) and bend.variance(near)[0] < 1.0
+    assert bend.mean(far)[0] == pytest.approx([0.0, 0.0], abs=1e-6) and bend.variance(far)[0] == pytest.approx(25.0)
+    T = Similarity2D(1.0, 0.0, (0.0, 0.0), covariance=np.zeros((4, 4)), bend=bend)
+    assert T.place(near)[0] == pytest.approx(T.apply(near)[0] + bend.mean(near)[0])
+    assert T.position_std(far)[0] == pytest.approx(5.0)  # the prior, with the similarity known exactly
+    assert Similarity2D(1.0, 0.0, (0.0, 0.0)).place(near)[0] == pytest.approx(near[0])  # no bend: apply
+
+
+def test_a_bend_model_keeps_a_far_bent_landmark_and_drops_a_false_one_beside_the_others():
+    """Five landmarks within 40 m, a sixth 120 m off where the map is drawn 20-40 m wrong, and a seventh,
+    another shop's sign, read 20 m from where the map puts it among the five. The plain filter keeps the
+    false one whenever the bend is large (its gate takes the spread of every residual); a bend model judges
+    the seventh by the five beside it and the sixth by how bent the map may be far from them."""
+    plain_caught = []
+    for seed in range(4):
+        for bend in (20.0, 30.0, 40.0):
+            rng = np.random.default_rng(seed)
+            true = Similarity2D(0.1, math.radians(20), (5.0, -3.0))
+            map_xy = np.vstack([rng.uniform(0, 400, (5, 2)), [[1300.0, 200.0]], [[250.0, 250.0]]])
+            world = true.apply(map_xy) + rng.normal(0, 0.5, (7, 2))
+            world[5] += (0.0, bend)
+            world[6] += (20.0, 0.0)
+            bent = REG.build("aligner", "kalman", min_agreeing=3, bend_std_fraction=0.05)
+            assert bent.fit(map_xy, world, map_xy).outliers == (6,), (seed, bend)
+            T = bent.fit(map_xy[:6], world[:6], map_xy)
+            assert T.outliers == ()  # the far one is true
+            plain = REG.build("aligner", "kalman", min_agreeing=3, distortion_per_m=0.2)
+            plain_caught.append(plain.fit(map_xy, world, map_xy).outliers == (6,))
+    assert not all(plain_caught)  # what the bend model is for
+
+
 def test_a_loosely_placed_next_landmark_is_not_retired_by_looking_round_its_place():
     from types import SimpleNamespace
 
@@ -431,6 +469,33 @@ def test_path_planners_find_a_path_and_report_none(name):
             assert ok[cell[0], cell[1]]
     g.log_odds[30:70, 98:100] = 3.0  # close the doorway: no path
     assert planner.plan(g, (3.0, 5.0), (15.0, 5.0), 0.3) is None
+
+
+def _corridor(width_m: float) -> OccupancyGrid:
+    """A known corridor 40 m long and ``width_m`` wide (walls at y = 0 and y = width_m), along x."""
+    g = OccupancyGrid.empty((0, -1, 40, width_m + 1), 0.1)
+    g.log_odds[:] = -2.0
+    rows = g.to_cell(np.array([[0.0, 0.0], [0.0, width_m]]))[:, 0]
+    g.log_odds[: rows[0] + 1] = g.log_odds[rows[1] :] = 3.0
+    return g
+
+
+def test_astar_with_clearance_keeps_to_the_middle_of_a_corridor():
+    g = _corridor(6.0)
+    start, goal = (1.0, 0.6), (39.0, 0.6)  # both beside the wall at y = 0
+    hugging = REG.build("path_planner", "astar", allow_unknown=False).plan(g, start, goal, 0.3)
+    assert max(abs(y - 0.6) for _, y in hugging) < 0.2  # the shortest path runs along the wall
+    centred = REG.build("path_planner", "astar", allow_unknown=False, clearance_m=2.5).plan(g, start, goal, 0.3)
+    assert math.dist(centred[0], start) < 0.5 and math.dist(centred[-1], goal) < 0.5
+    middle = [p for p in centred if 10 < p[0] < 30]
+    assert middle and all(abs(y - 3.0) < 0.4 for _, y in middle), centred  # the simplified path stays centred
+    ok = g.traversable(0.3)
+    assert all(ok[tuple(g.to_cell(np.array([p]))[0])] for p in centred)
+    # a passage narrower than the clearance is still taken, down its middle
+    narrow = REG.build("path_planner", "astar", allow_unknown=False, clearance_m=2.5).plan(
+        _corridor(1.2), (1.0, 0.6), (39.0, 0.6), 0.3
+    )
+    assert narrow is not None and all(abs(y - 0.6) < 0.15 for _, y in narrow)
 
 
 # ---------------------------------------------------------------- episodes

@@ -11,7 +11,7 @@ import numpy as np
 from pydantic import Field
 from scipy.stats import chi2
 
-from sigframe.alignment import Similarity2D, similarity_jacobian
+from sigframe.alignment import ResidualBend, Similarity2D, similarity_jacobian
 from sigframe.components import Aligner
 from sigframe.registry import Params
 
@@ -71,6 +71,20 @@ class KalmanAligner(Aligner):
             "where they are, not far from them (beyond the paper; 0: the filter's covariance alone, which "
             "benchmarks/alignment_calibration.py finds 2.8x too confident on the suite, 0.2 about calibrated)",
         )
+        bend_std_fraction: float | None = Field(
+            None,
+            gt=0,
+            le=1,
+            description="prior std of the venue map's smooth bend that the similarity leaves, as a fraction of the "
+            "venue's extent in the world (its extent on the map times the fitted scale): a Gaussian process over "
+            "the landmarks' residuals (ResidualBend, beyond the paper) bends the predicted places as the "
+            "landmarks near them are bent, and gates a new landmark by how bent the map may be where it is, "
+            "loosely far from the landmarks found and tightly beside them; it replaces distortion_per_m "
+            "(None: no bend model)",
+        )
+        bend_length_fraction: float = Field(
+            0.25, gt=0, le=10, description="the bend's correlation length, as a fraction of the venue's world extent"
+        )
 
     def fit(self, map_xy: np.ndarray, world_xy: np.ndarray, all_map_xy=None, observed_xy=None) -> Similarity2D | None:
         p = self.params
@@ -78,9 +92,10 @@ class KalmanAligner(Aligner):
         if _refused(map_xy, world_xy, p.min_spread_m):
             return None
         s0 = self._scale_guess(map_xy, world_xy, all_map_xy, observed_xy)
+        extent = _spread(all_map_xy if all_map_xy is not None else map_xy)  # venue units
         sigma = p.landmark_sigma_m
         for _ in range(4):  # the venue map's distortion, estimated from the residuals until it settles
-            run = self._best_run(map_xy, world_xy, sigma, s0)
+            run = self._best_run(map_xy, world_xy, sigma, s0, extent)
             if run is None:
                 return None
             # the median over every landmark: robust to a minority of false ones, not biased by the gate
@@ -93,7 +108,10 @@ class KalmanAligner(Aligner):
         x, P, kept = run
         n, agreeing = len(map_xy), len(kept)
         if agreeing < min(p.min_agreeing, n):  # too few agree to judge any of them: fit them all, refuse none
-            x, P, kept = self._filter(map_xy, world_xy, sigma, s0, range(n), gate=np.inf)
+            x, P, kept = self._filter(map_xy, world_xy, sigma, s0, extent, range(n), gate=np.inf)
+        elif p.bend_std_fraction is not None:
+            x, P, kept = self._judged_one_by_one(map_xy, world_xy, sigma, s0, extent, kept)
+            agreeing = len(kept)
         err = np.linalg.norm(Similarity2D.from_linear(x).apply(map_xy[kept]) - world_xy[kept], axis=1)
         outliers = tuple(k for k in range(n) if k not in kept)
         if outliers:
@@ -106,22 +124,23 @@ class KalmanAligner(Aligner):
             outliers=outliers,
             anchors=world_xy[kept],
             distortion=p.distortion_per_m,
+            bend=self._bend(x, map_xy[kept], world_xy[kept], extent),
         )
 
-    def _best_run(self, map_xy, world_xy, sigma: float, s0: float):
+    def _best_run(self, map_xy, world_xy, sigma: float, s0: float, extent: float):
         """The filter started from each landmark pair; the run that keeps most landmarks (then lowest NIS)."""
         gate = float(chi2.ppf(self.params.gate_probability, df=2))
         n, best = len(map_xy), None
         for i, j in itertools.islice(itertools.combinations(range(n), 2), self.params.max_starts):
             order = [i, j, *(k for k in range(n) if k not in (i, j))]
-            x, P, kept, nis = self._filter(map_xy, world_xy, sigma, s0, order, gate, with_nis=True)
+            x, P, kept, nis = self._filter(map_xy, world_xy, sigma, s0, extent, order, gate, with_nis=True)
             if math.hypot(x[0], x[1]) <= 1e-9:
                 continue
             if best is None or (len(kept), -nis) > best[0]:
                 best = ((len(kept), -nis), (x, P, sorted(kept)))
         return None if best is None else best[1]
 
-    def _filter(self, map_xy, world_xy, sigma, s0, order, gate, with_nis=False):
+    def _filter(self, map_xy, world_xy, sigma, s0, extent, order, gate, with_nis=False):
         """Fuse the landmarks in ``order``; after the first two, one whose innovation fails the gate is left out."""
         from filterpy.kalman import KalmanFilter
 
@@ -133,9 +152,8 @@ class KalmanAligner(Aligner):
         kept, nis = [], 0.0
         for k in order:
             H = similarity_jacobian(map_xy[k])
-            if len(kept) >= 2:
-                y = world_xy[k] - H @ kf.x
-                d2 = float(y @ np.linalg.solve(H @ kf.P @ H.T + kf.R, y))
+            if len(kept) >= 2 and (with_nis or np.isfinite(gate)):
+                d2 = self._distance2(kf.x, kf.P, kf.R, map_xy, world_xy, k, kept, extent)
                 if d2 > gate:
                     continue
                 nis += d2
@@ -144,13 +162,63 @@ class KalmanAligner(Aligner):
         out = (kf.x.copy(), kf.P.copy(), sorted(kept))
         return (*out, nis) if with_nis else out
 
+    def _distance2(self, x, P, R, map_xy, world_xy, k, kept, extent: float) -> float:
+        """Squared Mahalanobis distance of landmark k from where the fit (x, P) of the landmarks ``kept`` puts
+        it; with a bend model, from the map bent as they say, as unsure as the bend is there."""
+        H = similarity_jacobian(map_xy[k])
+        y, S = world_xy[k] - H @ x, H @ P @ H.T + R
+        bend = self._bend(x, map_xy[kept], world_xy[kept], extent)
+        if bend is not None:
+            w = (H @ x)[None]
+            y = y - bend.mean(w)[0]
+            S = H @ P @ H.T + (self.params.landmark_sigma_m**2 + bend.variance(w)[0]) * np.eye(2)
+        return float(y @ np.linalg.solve(S, y))
+
+    def _judged_one_by_one(self, map_xy, world_xy, sigma, s0, extent: float, kept: list[int]):
+        """With a bend model the order of fusing matters more: a false landmark fused early bends the map to
+        itself and lets its neighbours through. So each landmark kept is judged again against the fit of all
+        the others, and the worst is left out while it fails the gate and ``min_agreeing`` others remain."""
+        gate = float(chi2.ppf(self.params.gate_probability, df=2))
+        R = np.eye(2) * sigma**2
+        kept = list(kept)
+        while len(kept) > self.params.min_agreeing:
+            worst, k = -1.0, None
+            for j in kept:
+                others = [i for i in kept if i != j]
+                x, P, _ = self._filter(map_xy, world_xy, sigma, s0, extent, others, gate=np.inf)
+                d2 = self._distance2(x, P, R, map_xy, world_xy, j, others, extent)
+                if d2 > worst:
+                    worst, k = d2, j
+            if worst <= gate:
+                break
+            kept.remove(k)
+        return self._filter(map_xy, world_xy, sigma, s0, extent, kept, gate=np.inf)
+
+    def _bend(self, x, map_xy, world_xy, extent: float) -> ResidualBend | None:
+        """The bend (``bend_std_fraction``) of the similarity x's residuals at these landmarks, for a venue map
+        ``extent`` units across; None when off."""
+        p = self.params
+        if p.bend_std_fraction is None:
+            return None
+        T = Similarity2D.from_linear(x)
+        metres = max(T.scale * extent, 1e-6)  # the venue's extent in the world
+        inputs = T.apply(map_xy)
+        return ResidualBend.fit(
+            inputs,
+            np.asarray(world_xy, float) - inputs,
+            p.bend_std_fraction * metres,
+            p.bend_length_fraction * metres,
+            p.landmark_sigma_m,
+        )
+
     def _scale_guess(self, map_xy, world_xy, all_map_xy, observed_xy) -> float:
         """World metres per venue unit: the spread of what was seen over the spread of the venue map."""
-
-        def spread(xy):
-            xy = np.atleast_2d(np.asarray(xy, float))
-            return float(np.ptp(xy, axis=0).max()) if len(xy) > 1 else 0.0
-
-        venue = spread(all_map_xy if all_map_xy is not None else map_xy)
-        seen = max(spread(world_xy), spread(observed_xy) if observed_xy is not None and len(observed_xy) else 0.0)
+        venue = _spread(all_map_xy if all_map_xy is not None else map_xy)
+        seen = max(_spread(world_xy), _spread(observed_xy) if observed_xy is not None and len(observed_xy) else 0.0)
         return seen / venue if venue > 1e-9 and seen > 0 else 1.0
+
+
+def _spread(xy) -> float:
+    """The larger side of the bounding box of the points (0 for fewer than two)."""
+    xy = np.atleast_2d(np.asarray(xy, float))
+    return float(np.ptp(xy, axis=0).max()) if len(xy) > 1 else 0.0

@@ -28,35 +28,57 @@ def _prepare(grid: OccupancyGrid, start, goal, robot_radius, allow_unknown, snap
 
 
 def _simplify(
-    points: np.ndarray, ok: np.ndarray, sub: OccupancyGrid, stride: int = 5, window: int = 40
+    points: np.ndarray,
+    ok: np.ndarray,
+    sub: OccupancyGrid,
+    stride: int = 5,
+    window: int = 40,
+    clearance: np.ndarray | None = None,
+    wanted_m: float = 0.0,
 ) -> list[tuple[float, float]]:
     """Drop waypoints while the straight line between the kept ones stays traversable.
 
     The cell path is thinned to every ``stride``-th cell first, and each
     shortcut looks at most ``window`` thinned points ahead: linear, not
-    quadratic, in the path length.
+    quadratic, in the path length. With ``clearance`` (metres to the nearest
+    wall, per cell), a shortcut must also keep ``wanted_m`` from walls, or as
+    much as the stretch of path it replaces kept: the shortcut of a path laid
+    down the middle of a corridor does not cut back to the wall.
     """
     points = np.vstack([points[::stride], points[-1:]])
+    kept_m = None if clearance is None else clearance[tuple(sub.to_cell(points).T)]
     out = [points[0]]
     i = 0
     while i < len(points) - 1:
         j = min(len(points) - 1, i + window)
-        while j > i + 1 and not _line_ok(points[i], points[j], ok, sub):
+        while j > i + 1 and not _line_ok(
+            points[i], points[j], ok, sub, clearance, None if kept_m is None else min(wanted_m, kept_m[i : j + 1].min())
+        ):
             j -= 1
         out.append(points[j])
         i = j
     return [(float(x), float(y)) for x, y in out]
 
 
-def _line_ok(a, b, ok, sub) -> bool:
+def _line_ok(a, b, ok, sub, clearance=None, floor_m=None) -> bool:
     n = max(2, int(np.linalg.norm(b - a) / (sub.resolution * 0.5)))
     cells = sub.to_cell(a + (b - a) * np.linspace(0, 1, n)[:, None])
     inside = sub.inside(cells)
-    return bool(inside.all() and ok[cells[:, 0], cells[:, 1]].all())
+    if not inside.all() or not ok[cells[:, 0], cells[:, 1]].all():
+        return False
+    # a cell of slack: the sampled line and the thinned cell path meet the same wall a cell apart
+    return clearance is None or bool(clearance[cells[:, 0], cells[:, 1]].min() >= floor_m - sub.resolution)
 
 
 class GridAStar(PathPlanner):
-    """Shortest path on the inflated grid (scikit-image minimum-cost path), then line-of-sight simplified."""
+    """Shortest path on the inflated grid (scikit-image minimum-cost path), then line-of-sight simplified.
+
+    With ``clearance_m`` a free cell nearer a wall than the robot's radius plus ``clearance_m`` costs more, up
+    to ``clearance_cost`` more at the wall, falling off quadratically (the inflation layer of ROS costmaps):
+    paths keep to the middle of passages. Beyond the paper, for reading: a robot driving along a corridor's
+    wall passes that wall's signs edge-on, and from its middle sees them 55-60 deg off their normal, which
+    the facade-rectified views read; it also bumps and wedges less.
+    """
 
     name: ClassVar[str] = "astar"
 
@@ -65,6 +87,20 @@ class GridAStar(PathPlanner):
         unknown_cost: float = Field(3.0, ge=1, le=1000, description="cost of an unknown cell relative to a free one")
         snap_m: float = Field(
             1.5, ge=0, le=20, description="start/goal moved to the nearest traversable cell within this"
+        )
+        clearance_m: float = Field(
+            0.0,
+            ge=0,
+            le=20,
+            description="paths keep this far beyond the robot's radius from walls where the passage allows "
+            "(0: shortest paths, along walls)",
+        )
+        clearance_cost: float = Field(
+            3.0,
+            ge=0,
+            le=1000,
+            description="extra cost of a cell at the robot's radius from a wall, relative to a "
+            "free cell; it falls quadratically to 0 at clearance_m beyond",
         )
 
     def plan(self, grid, start, goal, robot_radius):
@@ -78,13 +114,18 @@ class GridAStar(PathPlanner):
         if p.allow_unknown:
             known_free = sub.traversable(robot_radius, allow_unknown=False)
             cost = np.where(ok & ~known_free, p.unknown_cost, cost)
+        clearance = None
+        if p.clearance_m > 0:
+            clearance = sub.wall_distance()
+            near = np.clip((robot_radius + p.clearance_m - clearance) / p.clearance_m, 0.0, 1.0)
+            cost = cost + p.clearance_cost * near**2
         mcp = MCP_Geometric(cost)
         costs, _ = mcp.find_costs([tuple(s)], [tuple(g)])
         if not np.isfinite(costs[g[0], g[1]]):
             return None
         cells = np.array(mcp.traceback(tuple(g)))
         pts = sub.to_world(cells)
-        return _simplify(pts, ok, sub)
+        return _simplify(pts, ok, sub, clearance=clearance, wanted_m=robot_radius + p.clearance_m)
 
 
 class OmplInformedRRTStar(PathPlanner):

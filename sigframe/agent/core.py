@@ -256,7 +256,7 @@ class SignageAgent:
         if cands is None or radius is None or T is None:
             return cands
         ids = list(self.venue_xy)
-        predicted = T.apply(np.array([self.venue_xy[i] for i in ids]))
+        predicted = T.place(np.array([self.venue_xy[i] for i in ids]))
         near = np.linalg.norm(predicted - np.asarray(centroid[:2]), axis=1) <= radius
         return cands | {self.venue.landmark(i).name for i, close in zip(ids, near) if close}
 
@@ -300,7 +300,7 @@ class SignageAgent:
             vid = self.place_viewpoint_id[lid]
             if vid in self.goals.visited:
                 continue
-            place = T.apply(self.venue_xy[lid])[0]
+            place = T.place(self.venue_xy[lid])[0]
             pose = predicted_place_viewpoint(
                 self.grid, place, self.control.predicted_place_radius_m, self.run.viewpoint_distance_m
             )
@@ -345,7 +345,7 @@ class SignageAgent:
             return []
         floor, anchors = self.control.subgoal_seen_radius_m, self.anchors
         return [
-            (T.apply(self.venue_xy[lid])[0], max(floor, self._position_std(T, lid)))
+            (T.place(self.venue_xy[lid])[0], max(floor, self._position_std(T, lid)))
             for lid in self.venue_xy
             if lid not in anchors
         ]
@@ -454,7 +454,7 @@ class SignageAgent:
         self.subgoal_std, self.next_id = None, nxt
         if nxt is None:
             return None
-        g = T.apply(self.venue_xy[nxt])[0]
+        g = T.place(self.venue_xy[nxt])[0]
         if not self.subgoals or self.subgoals[-1][1] != nxt:
             self.subgoals.append((t, nxt, float(g[0]), float(g[1])))
         if self._g_since is None or self._g_since[0] != nxt:
@@ -553,7 +553,7 @@ class SignageAgent:
         """A retired landmark comes back once the alignment puts it elsewhere than where it was looked for."""
         radius = self.control.subgoal_seen_radius_m
         for lid, where in list(self._passed.items()):
-            if where is not None and float(np.linalg.norm(T.apply(self.venue_xy[lid])[0] - where)) > radius:
+            if where is not None and float(np.linalg.norm(T.place(self.venue_xy[lid])[0] - where)) > radius:
                 log.info("t=%.1f landmark %s back on the route: the alignment moved its predicted place", t, lid)
                 del self._passed[lid]
                 self.goals.visited.discard(self.place_viewpoint_id[lid])  # to be looked at where it is now

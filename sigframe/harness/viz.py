@@ -224,7 +224,7 @@ def draw_episode(episode, metrics: dict, out: str | Path, scorer=None) -> Path:
     T = agent.alignment
     if T is not None:
         venue = agent.venue
-        pts = T.apply(venue_to_right_handed([lm.position for lm in venue.landmarks], venue.frame))
+        pts = T.place(venue_to_right_handed([lm.position for lm in venue.landmarks], venue.frame))
         ax.plot(pts[:, 0], pts[:, 1], "P", color="#ff7f0e", ms=9, zorder=8, label="venue map, aligned")
         for lm, p in zip(venue.landmarks, pts):
             ax.annotate(lm.name, p, xytext=(4, 4), textcoords="offset points", fontsize=7, color="#b35900", **fontkw)
