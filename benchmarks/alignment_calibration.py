@@ -14,6 +14,8 @@ lie within 2 std. ``--inflate a`` adds ``a`` x the distance from the
 predicted place to the nearest fitted landmark to that std (in quadrature): a
 venue map's distortion is smooth, so a place far from every anchor is off by
 more than the anchors' residuals say.
+A last table counts the fits that judged one of those landmarks (all of them
+right recognitions) false.
 """
 
 from __future__ import annotations
@@ -30,10 +32,11 @@ from sigframe.config import load_config
 from sigframe.registry import Kind
 
 
-def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> dict[str, list[tuple]]:
+def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> tuple[dict[str, list[tuple]], dict[str, list]]:
     """Every prediction the trial's alignment made, as (venue, error m, std m, distance to the nearest anchor m,
     anchors fitted, their world spread m), under "as run" (the trial's aligner) and, with ``overrides``, under
-    "with --set" (the trial's config with them applied)."""
+    "with --set" (the trial's config with them applied); and, for each fit, how many of its landmarks (every
+    one a right recognition) it judged false."""
     cfg = load_config(trial / "config.resolved.yaml", ())
     env = cfg.components[Kind.ENVIRONMENT].build()
     try:
@@ -55,6 +58,7 @@ def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> dict[str, list[
     for s in world.landmark_signs:
         signs[s.text].append(s.centre[:2])
     out = {label: [] for label in aligners}
+    judged_false = {label: [] for label in aligners}
     name = trial.parts[-3]
     every = np.array(list(map_xy.values()))
     for n in range(2, len(right) + 1):
@@ -67,6 +71,7 @@ def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> dict[str, list[
             T = aligner.fit(anchor_map_xy, world_xy, every, world_xy)
             if T is None or T.covariance is None:
                 continue
+            judged_false[label].append(len(T.outliers))
             for lm in venue.landmarks:
                 if lm.id in found or lm.name not in signs:
                     continue
@@ -75,7 +80,7 @@ def predictions(trial: Path, overrides: tuple[str, ...] = ()) -> dict[str, list[
                 std = float(T.position_std(map_xy[lm.id][None])[0])
                 far = float(np.min(np.linalg.norm(world_xy - p, axis=1)))
                 out[label].append((name, err, std, far, n, spread))
-    return out
+    return out, judged_false
 
 
 def main() -> None:
@@ -98,15 +103,20 @@ def main() -> None:
         help="also refit with the trial's config so overridden (e.g. aligner.params.distortion_per_m=0.3)",
     )
     a = ap.parse_args()
-    rows = defaultdict(list)
+    rows, judged_false = defaultdict(list), defaultdict(list)
     for root in a.trials:
         for metrics in sorted(root.glob("**/metrics.json")):
-            for label, found in predictions(metrics.parent, tuple(a.overrides)).items():
-                rows[label] += found
+            found, dropped = predictions(metrics.parent, tuple(a.overrides))
+            for label in found:
+                rows[label] += found[label]
+                judged_false[label] += dropped[label]
     if not rows["as run"]:
         raise SystemExit(f"no finished trial with two right recognitions under {', '.join(map(str, a.trials))}")
     for by in a.by:
         _table(rows, by, a.inflate)
+    print("\n| aligner | fits (right recognitions only) | fits that judged a true landmark false |\n|---|---|---|")
+    for label, counts in judged_false.items():
+        print(f"| {label} | {len(counts)} | {sum(c > 0 for c in counts)} |")
 
 
 def _table(rows: dict[str, list[tuple]], by: str, inflate: list[float]) -> None:

@@ -259,7 +259,7 @@ def test_a_bend_model_keeps_a_far_bent_landmark_and_drops_a_false_one_beside_the
             world = true.apply(map_xy) + rng.normal(0, 0.5, (7, 2))
             world[5] += (0.0, bend)
             world[6] += (20.0, 0.0)
-            bent = REG.build("aligner", "kalman", min_agreeing=3, bend_std_fraction=0.05)
+            bent = REG.build("aligner", "kalman", min_agreeing=3, bend_std_fraction=0.1)
             assert bent.fit(map_xy, world, map_xy).outliers == (6,), (seed, bend)
             T = bent.fit(map_xy[:6], world[:6], map_xy)
             assert T.outliers == ()  # the far one is true
