@@ -41,7 +41,10 @@ class KalmanAligner(Aligner):
     ``max_starts``) and keeps the run that accepts most landmarks (then the lowest summed NIS). The result
     carries the posterior covariance and, as ``inliers``, how many landmarks agree (fewer than were fitted
     when too few agree to refuse any): :meth:`Similarity2D.position_std` gives how well it places any venue
-    point, e.g. the next landmark g of Eq. 3.
+    point, e.g. the next landmark g of Eq. 3. With ``bend_std_fraction`` the smooth bend the similarity
+    leaves is modelled too (:class:`~sigframe.alignment.ResidualBend`, a Gaussian process over the residuals):
+    places are bent as the landmarks near them are, the gate allows for the bend where the landmark is, and
+    every landmark kept is judged again against the fit of all the others.
     """
 
     name: ClassVar[str] = "kalman"
