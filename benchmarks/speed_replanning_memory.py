@@ -53,8 +53,12 @@ def bench_replan(cycles: int) -> dict:
     frontiers_d = default_registry().build("frontier_detector", "grid")
     planner = default_registry().build("planner", "signage-aware")
     results = {}
-    for path_name in ("astar", "ompl-informed-rrtstar"):
-        path_planner = default_registry().build("path_planner", path_name)
+    for row, path_name, params in (
+        ("astar", "astar", {}),
+        ("astar clearance_m=2.5", "astar", {"clearance_m": 2.5}),
+        ("ompl-informed-rrtstar", "ompl-informed-rrtstar", {}),
+    ):
+        path_planner = default_registry().build("path_planner", path_name, **params)
         times, found = [], 0
         for k in range(cycles):
             t0 = time.perf_counter()
@@ -63,7 +67,7 @@ def bench_replan(cycles: int) -> dict:
             path = path_planner.plan(grid, (pose.x, pose.y), goal.xy, 0.55) if goal else None
             times.append(time.perf_counter() - t0)
             found += path is not None
-        results[path_name] = {
+        results[row] = {
             "replan_ms_median": round(1000 * statistics.median(times), 1),
             "paths_found": f"{found}/{cycles}",
             "frontiers": len(frontiers),

@@ -66,11 +66,16 @@ class OccupancyGrid:
         v = self.log_odds[cell[0], cell[1]]
         return FREE if v <= self.free_below else OCCUPIED if v >= self.occupied_above else UNKNOWN
 
-    def traversable(self, robot_radius: float, allow_unknown: bool = False) -> np.ndarray:
-        """Cells whose centre is at least ``robot_radius`` from every occupied cell."""
+    def traversable(
+        self, robot_radius: float, allow_unknown: bool = False, wall_distance: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Cells whose centre is at least ``robot_radius`` from every occupied cell.
+
+        ``wall_distance``: this grid's :meth:`wall_distance`, when the caller has it already.
+        """
         s = self.state()
-        ok = self.wall_distance() >= robot_radius
-        return ok & ((s == FREE) | (allow_unknown & (s == UNKNOWN)))
+        dist = self.wall_distance() if wall_distance is None else wall_distance
+        return (dist >= robot_radius) & ((s == FREE) | (allow_unknown & (s == UNKNOWN)))
 
     def wall_distance(self) -> np.ndarray:
         """Metres from each cell's centre to the nearest occupied cell's (0 on occupied cells)."""

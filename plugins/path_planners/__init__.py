@@ -11,20 +11,22 @@ from pydantic import Field
 
 from sigframe import hookimpl
 from sigframe.components import PathPlanner
-from sigframe.mapping import OccupancyGrid, nearest_true_cell
+from sigframe.mapping import FREE, OccupancyGrid, nearest_true_cell
 from sigframe.registry import Params
 
 log = logging.getLogger(__name__)
 
 
 def _prepare(grid: OccupancyGrid, start, goal, robot_radius, allow_unknown, snap_m):
+    """The known window of ``grid``, its wall distance, its traversable cells and the snapped start and goal."""
     window = grid.known_window(margin_cells=int(5 / grid.resolution))
     sub = grid.crop(window)
-    ok = sub.traversable(robot_radius, allow_unknown=allow_unknown)
+    wall_distance = sub.wall_distance()
+    ok = sub.traversable(robot_radius, allow_unknown=allow_unknown, wall_distance=wall_distance)
     k = int(snap_m / grid.resolution)
     s = nearest_true_cell(ok, sub.to_cell(np.array(start))[0], k)
     g = nearest_true_cell(ok, sub.to_cell(np.array(goal))[0], k)
-    return sub, ok, s, g
+    return sub, wall_distance, ok, s, g
 
 
 def _simplify(
@@ -107,16 +109,15 @@ class GridAStar(PathPlanner):
         from skimage.graph import MCP_Geometric
 
         p = self.params
-        sub, ok, s, g = _prepare(grid, start, goal, robot_radius, p.allow_unknown, p.snap_m)
+        sub, wall_distance, ok, s, g = _prepare(grid, start, goal, robot_radius, p.allow_unknown, p.snap_m)
         if s is None or g is None:
             return None
         cost = np.where(ok, 1.0, np.inf)
         if p.allow_unknown:
-            known_free = sub.traversable(robot_radius, allow_unknown=False)
-            cost = np.where(ok & ~known_free, p.unknown_cost, cost)
+            cost = np.where(ok & (sub.state() != FREE), p.unknown_cost, cost)
         clearance = None
         if p.clearance_m > 0:
-            clearance = sub.wall_distance()
+            clearance = wall_distance
             near = np.clip((robot_radius + p.clearance_m - clearance) / p.clearance_m, 0.0, 1.0)
             cost = cost + p.clearance_cost * near**2
         mcp = MCP_Geometric(cost)
@@ -151,7 +152,7 @@ class OmplInformedRRTStar(PathPlanner):
 
         ou.setLogLevel(ou.LOG_ERROR)
         p = self.params
-        sub, ok, s, g = _prepare(grid, start, goal, robot_radius, p.allow_unknown, p.snap_m)
+        sub, _, ok, s, g = _prepare(grid, start, goal, robot_radius, p.allow_unknown, p.snap_m)
         if s is None or g is None:
             return None
         x0, y0 = sub.origin
