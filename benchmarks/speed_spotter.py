@@ -2,7 +2,7 @@
 seen from afar and askew.
 
     python benchmarks/speed_spotter.py [--config examples/explore-scene2.yaml] [--method PRESET] [--repeats 15]
-        [--zoom 3] [--arcs 3]
+        [--zoom 3] [--arcs 3] [--parallel 2]
 
 Every landmark sign of the config's simulated venue is viewed from 4, 8, 12
 and 16 m, head-on and 40 degrees to either side (views whose pose is blocked,
@@ -13,7 +13,9 @@ detector and spotter (detector + recognition) times. Medians on this machine:
 compare within one run. ``--arcs`` adds fp32 with the zoomed pass, without and with
 arched text read along its arc (the open-world presets' spotter). ``--method`` applies
 a preset's overrides first (its recognizer, say); each variant sets the spotter's
-precision, zoom and arcs itself.
+precision, zoom and arcs itself. ``--parallel N`` instead times the spotter in N
+processes at once on one view (as N episodes of a sweep share the cores), with
+onnxruntime's threads spin-waiting or not, at 1 and 2 threads.
 """
 
 from __future__ import annotations
@@ -45,6 +47,37 @@ def sign_views(env, distances=(4.0, 8.0, 12.0, 16.0), angles=(-40.0, 0.0, 40.0))
     return views
 
 
+def _spot_ms(cls, params: dict, rgb, repeats: int, start) -> float:
+    """Median ms of the spotter ``cls(params)`` on ``rgb``, timed once every process of the run has warmed up."""
+    spotter = cls(cls.Params.model_validate(params))
+    spotter.spot(rgb)
+    start.wait()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        spotter.spot(rgb)
+        times.append(1000 * (time.perf_counter() - t0))
+    return statistics.median(times)
+
+
+def parallel(cls, spotter_params: dict, rgb, processes: int, repeats: int) -> dict:
+    """ms a frame in each of ``processes`` spotters running at once, per thread count and spinning."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    out = {}
+    for threads in (2, 1):
+        for spinning in (True, False):
+            start = ctx.Manager().Barrier(processes)
+            params = {**spotter_params, "threads": threads, "thread_spinning": spinning}
+            with ctx.Pool(processes) as pool:
+                ms = pool.starmap(_spot_ms, [(cls, params, rgb, repeats, start)] * processes)
+            key = f"threads={threads} spinning={'on' if spinning else 'off'}"
+            out[key] = {"spot_ms_median_per_process": [round(m, 1) for m in ms]}
+            print(key, json.dumps(out[key]), flush=True)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default=str(REPO / "examples" / "explore-scene2.yaml"))
@@ -53,6 +86,9 @@ def main() -> None:
     ap.add_argument("--zoom", type=int, default=3, help="also int8 with this many zoomed second-pass areas (0: not)")
     ap.add_argument("--only", default=None, help="run only these variants (comma-separated names, as printed)")
     ap.add_argument("--arcs", type=int, default=3, help="also fp32+zoom with this many arc tries a frame (0: not)")
+    ap.add_argument(
+        "--parallel", type=int, default=0, help="time this many spotters at once instead (threads, spinning)"
+    )
     args = ap.parse_args()
 
     from sigframe.config import load_config
@@ -72,6 +108,11 @@ def main() -> None:
     generator = c[Kind.GENERATOR].build() if Kind.GENERATOR in c else None
     out = {"config": args.config, "views": len(views)}
     spotter_spec = c[Kind.SPOTTER]
+    if args.parallel:
+        params = spotter_spec.params.model_dump(exclude={"threads", "thread_spinning"})
+        out["parallel"] = parallel(spotter_spec.info.cls, params, views[0][1], args.parallel, args.repeats)
+        print(json.dumps(out, indent=1, ensure_ascii=False))
+        return
     plain = {"zoom_regions": 0, "arc_regions": 0, "det_score_mode": "fast"}
     variants = {"fp32": {**plain, "det_precision": "fp32"}, "int8": {**plain, "det_precision": "int8"}}
     if args.zoom:

@@ -53,6 +53,18 @@ def test_spotter_reads_text_and_gives_unit_features(spotter):
     assert r.char_probs.ndim == 1 and np.linalg.norm(r.char_probs) == pytest.approx(1.0, abs=1e-5)
 
 
+def test_spinning_threads_read_as_the_default_ones(spotter):
+    img = np.ascontiguousarray(
+        np.asarray(__import__("sigframe_plugins.generators", fromlist=["x"])._plain_render("Briketenia", 64))
+    )
+    spinning = REG.build("spotter", "ppocr", thread_spinning=True)
+    for s, wanted in ((spotter, "0"), (spinning, "1")):
+        assert s._det.get_session_options().get_session_config_entry("session.intra_op.allow_spinning") == wanted
+    a, b = spotter.spot(img), spinning.spot(img)
+    assert [r.text for r in a] == [r.text for r in b] == ["Briketenia"]
+    assert np.allclose(a[0].feature, b[0].feature, atol=1e-5)
+
+
 def test_frame_with_no_text_and_bad_images(spotter):
     assert spotter.spot(np.full((480, 640, 3), 128, np.uint8)) == []
     with pytest.raises(InputError, match="RGB image"):

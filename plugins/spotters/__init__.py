@@ -31,7 +31,7 @@ def _models() -> Path:
 
 
 @functools.lru_cache(maxsize=4)
-def _sessions(threads: int, det_model: Path):
+def _sessions(threads: int, det_model: Path, spinning: bool = False):
     """PP-OCRv6 det and rec sessions; rec gets the feature tensor as an extra output."""
     import onnx
     import onnxruntime as ort
@@ -40,6 +40,7 @@ def _sessions(threads: int, det_model: Path):
     so = ort.SessionOptions()
     so.intra_op_num_threads = threads
     so.inter_op_num_threads = 1
+    so.add_session_config_entry("session.intra_op.allow_spinning", "1" if spinning else "0")
     det = ort.InferenceSession(str(det_model), so, providers=["CPUExecutionProvider"])
     rec_model = onnx.load(str(models / REC_MODEL))
     rec_model.graph.output.append(onnx.helper.make_tensor_value_info(FEATURE_TENSOR, onnx.TensorProto.FLOAT, None))
@@ -85,6 +86,11 @@ class PPOCRSpotter(Spotter):
         max_regions: int = Field(48, ge=1, le=1000, description="largest regions kept per frame")
         rec_batch: int = Field(8, ge=1, le=256)
         threads: int = Field(2, ge=1, le=256, description="onnxruntime intra-op threads")
+        thread_spinning: bool = Field(
+            False,
+            description="let onnxruntime's idle threads spin-wait for work: a little less latency on idle cores, "
+            "much less throughput when episodes share them (benchmarks/speed_spotter.py --parallel)",
+        )
         det_precision: Literal["fp32", "int8"] = Field(
             "fp32", description="int8: the detector quantised after training (cached; calibration below)"
         )
@@ -137,7 +143,7 @@ class PPOCRSpotter(Spotter):
             score_mode=p.det_score_mode,
         )
         self._det_model = self._detector_model()
-        self._det, self._rec, self._chars = _sessions(p.threads, self._det_model)
+        self._det, self._rec, self._chars = _sessions(p.threads, self._det_model, p.thread_spinning)
 
     def _detector_model(self) -> Path:
         from .int8 import (
