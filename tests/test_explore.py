@@ -15,6 +15,7 @@ from sigframe import default_registry
 from sigframe.agent import place_viewpoint
 from sigframe.agent.coverage import CameraCoverage
 from sigframe.alignment import Similarity2D, venue_to_right_handed
+from sigframe.errors import ConfigError
 from sigframe.mapping import FREE, OCCUPIED, OccupancyGrid
 from sigframe.types import Frontier, Pose2D, Viewpoint
 
@@ -40,6 +41,35 @@ def test_frontier_detection_on_a_known_grid(name):
     for f in frontiers:  # every frontier is in the doorway, with unknown space beyond
         assert 9.0 <= f.xy[0] <= 10.5 and 2.5 <= f.xy[1] <= 7.5, (name, f)
         assert f.gain > 5.0
+
+
+def test_the_camera_gain_tells_a_corridor_going_on_from_a_notch_with_unknown_behind_its_wall():
+    from sigframe.types import CameraIntrinsics, RobotSpec
+
+    g = OccupancyGrid.empty((0, 0, 30, 20), 0.1)
+    lo = g.log_odds
+    lo[40:80, :200] = -2.0  # a corridor y 4-8 m, x 0-20 m, going on into the unknown at x = 20
+    lo[38:40, :200] = lo[80:82, :200] = 3.0  # its walls
+    lo[80:82, 80:100] = -2.0  # a 2 m gap in the top wall at x 8-10 ...
+    lo[80:92, 78:80] = lo[80:92, 100:102] = lo[90:92, 78:102] = 3.0  # ... into a 1 m notch, its walls mapped
+    lo[80:90, 80:100] = 0.0  # the notch unseen; behind it, the shop, unknown
+    robot = RobotSpec(0.3, 0.8, 1.0, CameraIntrinsics.from_hfov(64, 48, 70.5), np.eye(4), np.eye(4))
+
+    def gains(gain, **params):
+        found = REG.build("frontier_detector", "grid", gain=gain, robot=robot, **params).detect(g, Pose2D(5, 6, 0))
+        corridor = [f.gain for f in found if f.xy[0] > 19]
+        notch = [f.gain for f in found if 7.5 < f.xy[0] < 10.5 and f.xy[1] > 7.5]
+        assert len(found) == len(corridor) + len(notch) and len(corridor) == 1, (gain, found)
+        return corridor[0], notch
+
+    corridor, notch = gains("around")
+    assert len(notch) == 1 and corridor / notch[0] < 2.5  # the square round the notch counts the shop behind it
+    corridor, notch = gains("camera")
+    assert corridor == pytest.approx(math.pi * 70.5 / 360 * 8.0**2, rel=0.05)  # the whole view is unknown
+    assert notch == []  # its wall stops the view: under min_gain_m2 (1 m^2) of it is unknown
+    assert len(gains("camera", min_gain_m2=0.0)[1]) == 1 and gains("camera", min_gain_m2=0.0)[1][0] < 2.0
+    with pytest.raises(ConfigError, match="robot's camera"):
+        REG.build("frontier_detector", "grid", gain="camera").detect(g, Pose2D(5, 6, 0))
 
 
 def test_no_frontiers_in_a_closed_room():

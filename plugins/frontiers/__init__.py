@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
+import math
+from typing import ClassVar, Literal
 
 import cv2
 import numpy as np
@@ -16,7 +17,7 @@ from sigframe.types import Frontier, Pose2D
 
 
 def information_gain(grid: OccupancyGrid, state: np.ndarray, points: np.ndarray, radius: float) -> np.ndarray:
-    """Unknown area (m^2) within ``radius`` of each point: the gain G of a frontier."""
+    """Unknown area (m^2) in the square of half-side ``radius`` round each point: the gain G of a frontier."""
     unknown = (state == UNKNOWN).astype(np.float32)
     k = max(1, int(radius / grid.resolution))
     integral = cv2.integral(unknown)
@@ -29,14 +30,66 @@ def information_gain(grid: OccupancyGrid, state: np.ndarray, points: np.ndarray,
     return total * grid.resolution**2
 
 
+def camera_gain(
+    grid: OccupancyGrid, state: np.ndarray, points: np.ndarray, hfov_deg: float, range_m: float, rays: int = 16
+) -> np.ndarray:
+    """Unknown area (m^2) that a camera at each point would see within ``range_m``, turned the way that sees
+    most: the gain G "within the camera's FOV" of paper IV-C (the robot turns to look where it stands).
+
+    Rays ``hfov_deg / rays`` apart all round stop at the first occupied cell (unknown space is taken to be
+    free, as the paths planned through it take it); each unknown cell a ray crosses counts for its polar area
+    r dr dtheta, and the gain is the best sum over ``rays`` neighbouring rays. A frontier opening onto a hall
+    gains the whole wedge; one in a notch, or before a shop's mapped front with its unseen inside behind it,
+    little.
+    """
+    res = grid.resolution
+    around = max(rays, math.ceil(rays * 360.0 / hfov_deg))
+    dtheta = 2 * math.pi / around
+    angles = np.arange(around) * dtheta
+    steps = np.arange(res / 2, range_m, res)
+    offsets = steps[None, :, None] * np.stack([np.cos(angles), np.sin(angles)], axis=-1)[:, None, :]
+    xy = points[:, None, None, :] + offsets[None]  # (points, rays, steps, 2)
+    cells = grid.to_cell(xy.reshape(-1, 2))
+    inside = grid.inside(cells)
+    value = np.full(len(cells), UNKNOWN, state.dtype)  # beyond the grid: not mapped
+    value[inside] = state[cells[inside, 0], cells[inside, 1]]
+    value = value.reshape(xy.shape[:3])
+    open_ = np.cumsum(value == OCCUPIED, axis=2) == 0  # before the first wall along the ray
+    per_ray = np.sum(((value == UNKNOWN) & open_) * steps, axis=2) * (res * dtheta)  # (points, rays)
+    wrapped = np.concatenate([per_ray, per_ray[:, : rays - 1]], axis=1)
+    window = np.cumsum(np.pad(wrapped, ((0, 0), (1, 0))), axis=1)
+    return (window[:, rays:] - window[:, :-rays]).max(axis=1)
+
+
+class _GainParams(Params):
+    gain: Literal["around", "camera"] = Field(
+        "around",
+        description="a frontier's information gain G: 'around', the unknown area in a square of half-side "
+        "gain_radius_m round it; 'camera', the most unknown area a camera there would see, turned the best way, "
+        "within gain_range_m (the robot's horizontal FOV; paper IV-C: 'the information gain within the camera's "
+        "FOV'); with 'camera' set the planner's gain_norm_m2 to the wedge (pi hfov/360 gain_range_m^2)",
+    )
+    gain_radius_m: float = Field(3.0, gt=0, le=50)
+    gain_range_m: float = Field(8.0, gt=0, le=100, description="how far the camera gain looks (m)")
+
+
+def _gains(params: _GainParams, robot, grid: OccupancyGrid, state: np.ndarray, points: np.ndarray) -> np.ndarray:
+    if params.gain == "around":
+        return information_gain(grid, state, points, params.gain_radius_m)
+    if robot is None:
+        from sigframe.errors import ConfigError
+
+        raise ConfigError("frontier gain 'camera' needs the robot's camera (build the detector with robot=...)")
+    return camera_gain(grid, state, points, robot.intrinsics.hfov_deg, params.gain_range_m)
+
+
 class GridFrontiers(FrontierDetector):
     """Frontier cells (free, next to unknown, away from obstacles) clustered by connectivity."""
 
     name: ClassVar[str] = "grid"
 
-    class Params(Params):
+    class Params(_GainParams):
         min_cluster_cells: int = Field(8, ge=1, le=100_000)
-        gain_radius_m: float = Field(3.0, gt=0, le=50)
         min_gain_m2: float = Field(
             1.0, ge=0, le=10_000, description="frontiers with less unknown area around are dropped"
         )
@@ -71,7 +124,7 @@ class GridFrontiers(FrontierDetector):
         if not points:
             return []
         points = np.array(points)
-        gains = information_gain(grid, state, points, p.gain_radius_m)
+        gains = _gains(p, self.robot, grid, state, points)
         for xy, g in zip(points, gains):
             if g >= p.min_gain_m2:
                 out.append(Frontier((float(xy[0]), float(xy[1])), float(g)))
@@ -90,13 +143,12 @@ class RrtFrontiers(FrontierDetector):
 
     name: ClassVar[str] = "rrt"
 
-    class Params(Params):
+    class Params(_GainParams):
         global_eta_m: float = Field(3.0, gt=0, le=100, description="global tree growth step")
         local_eta_m: float = Field(1.0, gt=0, le=50, description="local tree growth step")
         iterations: int = Field(400, ge=10, le=1_000_000, description="samples per tree per call")
         local_radius_m: float = Field(12.0, gt=0, le=500)
         merge_radius_m: float = Field(1.5, gt=0, le=50)
-        gain_radius_m: float = Field(3.0, gt=0, le=50)
         min_gain_m2: float = Field(1.0, ge=0, le=10_000)
         seed: int = Field(0, ge=0, le=2**32 - 1)
 
@@ -158,7 +210,7 @@ class RrtFrontiers(FrontierDetector):
         if not kept:
             return []
         pts = np.asarray(kept)
-        gains = information_gain(grid, state, pts, p.gain_radius_m)
+        gains = _gains(p, self.robot, grid, state, pts)
         return [Frontier((float(x), float(y)), float(g)) for (x, y), g in zip(pts, gains) if g >= p.min_gain_m2]
 
 
