@@ -48,7 +48,7 @@ paper-caserne: $(STAMP)
 	$(BIN)/sigframe run examples/explore-caserne.yaml --out $(OUT)/paper/caserne
 
 # The open-world suite (examples/open-world/): the venue map shows some shops of a mall full of others.
-# 28 methods x 7 venues x 2 start points x 3 seeds = 1176 episodes: hours on 2 cores; resumable, or on Ray
+# 31 methods x 7 venues x 2 start points x 3 seeds = 1302 episodes: hours on 2 cores; resumable, or on Ray
 # (add --executor ray --address ADDR). `make open-world-report` reports the trials finished so far, runs none.
 SUITE := $(BIN)/sigframe bench explore examples/open-world/*.yaml --out $(OUT)/open-world --starts 2 --trials 3 \
 	--method ours --method rrt-exploration --method nearest-frontier --method ours-open-world \
