@@ -66,15 +66,16 @@ def parallel(cls, spotter_params: dict, rgb, processes: int, repeats: int) -> di
 
     ctx = mp.get_context("spawn")
     out = {}
-    for threads in (2, 1):
-        for spinning in (True, False):
-            start = ctx.Manager().Barrier(processes)
-            params = {**spotter_params, "threads": threads, "thread_spinning": spinning}
-            with ctx.Pool(processes) as pool:
-                ms = pool.starmap(_spot_ms, [(cls, params, rgb, repeats, start)] * processes)
-            key = f"threads={threads} spinning={'on' if spinning else 'off'}"
-            out[key] = {"spot_ms_median_per_process": [round(m, 1) for m in ms]}
-            print(key, json.dumps(out[key]), flush=True)
+    with ctx.Manager() as manager:
+        for threads in (2, 1):
+            for spinning in (True, False):
+                start = manager.Barrier(processes)
+                params = {**spotter_params, "threads": threads, "thread_spinning": spinning}
+                with ctx.Pool(processes) as pool:
+                    ms = pool.starmap(_spot_ms, [(cls, params, rgb, repeats, start)] * processes)
+                key = f"threads={threads} spinning={'on' if spinning else 'off'}"
+                out[key] = {"spot_ms_median_per_process": [round(m, 1) for m in ms]}
+                print(key, json.dumps(out[key]), flush=True)
     return out
 
 

@@ -67,7 +67,8 @@ def test_the_camera_gain_tells_a_corridor_going_on_from_a_notch_with_unknown_beh
     corridor, notch = gains("camera")
     assert corridor == pytest.approx(math.pi * 70.5 / 360 * 8.0**2, rel=0.05)  # the whole view is unknown
     assert notch == []  # its wall stops the view: under min_gain_m2 (1 m^2) of it is unknown
-    assert len(gains("camera", min_gain_m2=0.0)[1]) == 1 and gains("camera", min_gain_m2=0.0)[1][0] < 2.0
+    _, notch = gains("camera", min_gain_m2=0.0)
+    assert len(notch) == 1 and notch[0] < 2.0
     with pytest.raises(ConfigError, match="robot's camera"):
         REG.build("frontier_detector", "grid", gain="camera").detect(g, Pose2D(5, 6, 0))
 

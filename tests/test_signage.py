@@ -43,9 +43,15 @@ def sign_region(spotter, obs, sign):
     return min(regions, key=lambda r: np.hypot(*(r.quad.mean(0) - uv[:2]))) if regions else None
 
 
+def _briketenia() -> np.ndarray:
+    """The name Briketenia in a plain font, as an RGB frame."""
+    from sigframe_plugins.generators import _plain_render
+
+    return np.ascontiguousarray(np.asarray(_plain_render("Briketenia", 64)))
+
+
 def test_spotter_reads_text_and_gives_unit_features(spotter):
-    img = np.asarray(__import__("sigframe_plugins.generators", fromlist=["x"])._plain_render("Briketenia", 64))
-    regions = spotter.spot(np.ascontiguousarray(img))
+    regions = spotter.spot(_briketenia())
     assert len(regions) == 1
     r = regions[0]
     assert r.text == "Briketenia" and r.score > 0.9
@@ -54,9 +60,7 @@ def test_spotter_reads_text_and_gives_unit_features(spotter):
 
 
 def test_spinning_threads_read_as_the_default_ones(spotter):
-    img = np.ascontiguousarray(
-        np.asarray(__import__("sigframe_plugins.generators", fromlist=["x"])._plain_render("Briketenia", 64))
-    )
+    img = _briketenia()
     spinning = REG.build("spotter", "ppocr", thread_spinning=True)
     for s, wanted in ((spotter, "0"), (spinning, "1")):
         assert s._det.get_session_options().get_session_config_entry("session.intra_op.allow_spinning") == wanted

@@ -73,17 +73,26 @@ class _GainParams(Params):
     gain_range_m: float = Field(8.0, gt=0, le=100, description="how far the camera gain looks (m)")
 
 
-def _gains(params: _GainParams, robot, grid: OccupancyGrid, state: np.ndarray, points: np.ndarray) -> np.ndarray:
-    if params.gain == "around":
-        return information_gain(grid, state, points, params.gain_radius_m)
-    if robot is None:
-        from sigframe.errors import ConfigError
+class _GainedFrontiers(FrontierDetector):
+    """Frontier detectors that score their frontiers by ``Params.gain`` (a :class:`_GainParams`)."""
 
-        raise ConfigError("frontier gain 'camera' needs the robot's camera (build the detector with robot=...)")
-    return camera_gain(grid, state, points, robot.intrinsics.hfov_deg, params.gain_range_m)
+    def __init__(self, params=None, *, robot=None) -> None:
+        super().__init__(params, robot=robot)
+        if self.params.gain == "camera" and robot is None:
+            from sigframe.errors import ConfigError
+
+            raise ConfigError(
+                f"frontier detector {self.name!r}: gain 'camera' needs the robot's camera (build it with robot=...)"
+            )
+
+    def _gains(self, grid: OccupancyGrid, state: np.ndarray, points: np.ndarray) -> np.ndarray:
+        p = self.params
+        if p.gain == "around":
+            return information_gain(grid, state, points, p.gain_radius_m)
+        return camera_gain(grid, state, points, self.robot.intrinsics.hfov_deg, p.gain_range_m)
 
 
-class GridFrontiers(FrontierDetector):
+class GridFrontiers(_GainedFrontiers):
     """Frontier cells (free, next to unknown, away from obstacles) clustered by connectivity."""
 
     name: ClassVar[str] = "grid"
@@ -124,14 +133,14 @@ class GridFrontiers(FrontierDetector):
         if not points:
             return []
         points = np.array(points)
-        gains = _gains(p, self.robot, grid, state, points)
+        gains = self._gains(grid, state, points)
         for xy, g in zip(points, gains):
             if g >= p.min_gain_m2:
                 out.append(Frontier((float(xy[0]), float(xy[1])), float(g)))
         return out
 
 
-class RrtFrontiers(FrontierDetector):
+class RrtFrontiers(_GainedFrontiers):
     """RRT-based frontier detection (Umari & Mukhopadhyay, IROS 2017): a global and a local tree.
 
     Both trees grow in known free space; an edge that reaches unknown space
@@ -210,7 +219,7 @@ class RrtFrontiers(FrontierDetector):
         if not kept:
             return []
         pts = np.asarray(kept)
-        gains = _gains(p, self.robot, grid, state, pts)
+        gains = self._gains(grid, state, pts)
         return [Frontier((float(x), float(y)), float(g)) for (x, y), g in zip(pts, gains) if g >= p.min_gain_m2]
 
 
