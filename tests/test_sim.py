@@ -326,6 +326,30 @@ def test_overlapping_degenerate_and_tiny_rooms_are_handled(tmp_path, caplog):
         env.close()
 
 
+def test_a_shop_fronts_the_concourse_not_the_narrow_gap_along_its_longer_side():
+    """Grand'Place's library: its long side faces a 1.3 m gap left by closing the open-air mall's
+    outline, its short corner (two nearly collinear OSM segments) the concourse; the sign goes on
+    the corner, where the floor can read it."""
+    from shapely.geometry import Polygon, box
+
+    from sigframe_plugins.environments.sim_mall.floorplan import _attach_shops
+
+    shop = Polygon([(0, 4), (2.0, 2.05), (4, 0), (20, 0), (20, 30), (0, 30)])
+    gap = box(4, -1.3, 22, 0)  # below the long side
+    concourse = Polygon([(-12, -12), (4, -12), (4, 0), (2.0, 2.05), (0, 4), (-12, 4)])
+    walkable = concourse.union(gap)
+    plan = _attach_shops("library", walkable, [("w1", "Library", shop)], None)
+    front = plan.shops[0].front
+    assert front.length == pytest.approx(math.hypot(4.0, 4.0), abs=0.1)  # one stretch, not two
+    nx_, ny_ = plan.shops[0].inward
+    assert nx_ < -0.3 and ny_ < -0.3  # facing the concourse, south-west
+
+    # with the gap as wide as a corridor, the long side wins again
+    plan = _attach_shops("library", concourse.union(box(4, -6, 22, 0)), [("w1", "Library", shop)], None)
+    assert plan.shops[0].front.length == pytest.approx(16.0, abs=0.1)
+    assert plan.shops[0].inward[1] == pytest.approx(-1.0, abs=0.01)
+
+
 def test_grand_place_level1_world(venues):
     env = make(source="osm", osm_path=str(venues / "grand-place.geojson"), osm_level=1)
     try:

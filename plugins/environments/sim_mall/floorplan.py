@@ -34,6 +34,8 @@ from sigframe.venue.osm import IndoorLevel
 log = logging.getLogger(__name__)
 
 MIN_FRONT_M = 1.5  # a shop needs this much frontage to carry a sign
+READ_DEPTH_M = 4.0  # the floor in front of a sign that reads it: 0.25-0.6 m letters read from 3-8 m
+COLLINEAR_TOL_M = 0.1  # outline nodes closer than this to a straight line do not break a front
 
 
 @dataclass(frozen=True)
@@ -81,17 +83,23 @@ def _largest(geom) -> Polygon:
 def _front_of(
     shop: Polygon, walkable: Polygon, prefer: np.ndarray | None = None, tol: float = 0.35
 ) -> LineString | None:
-    """The longest straight stretch of the shop's outline on the walkable space.
+    """The straight stretch of the shop's outline on the walkable space that most floor looks at.
 
-    With ``prefer`` (a direction), stretches whose outward normal points that
-    way win: a free-standing shop fronts its corridor, not its back alley.
+    A stretch scores its length times the share of the floor in front of it,
+    out to ``READ_DEPTH_M``, that is walkable: a front on a narrow gap (an
+    OSM room's back against the closed gap of an open-air mall) cannot be read
+    from anywhere, so a shorter front on a concourse wins over it, as a real
+    shop's entrance would. Near-collinear pieces of an outline (OSM ways with
+    extra nodes) count as one stretch. With ``prefer`` (a direction), stretches
+    whose outward normal points that way win: a free-standing shop fronts its
+    corridor, not its back alley.
     """
     shared = shop.exterior.intersection(walkable.buffer(tol))
     lines = [g for g in getattr(shared, "geoms", [shared]) if isinstance(g, LineString) and g.length > 0]
     if not lines:
         return None
     merged = linemerge(lines) if len(lines) > 1 else lines[0]
-    parts = list(getattr(merged, "geoms", [merged]))
+    parts = [p.simplify(COLLINEAR_TOL_M) for p in getattr(merged, "geoms", [merged])]
     best: LineString | None = None
     best_score = -math.inf
     centre = np.array(shop.centroid.coords[0])
@@ -99,7 +107,7 @@ def _front_of(
         coords = list(part.coords)
         for a, b in zip(coords, coords[1:]):  # straight pieces: signs hang on flat fronts
             seg = LineString([a, b])
-            score = seg.length
+            score = seg.length * _open_share(seg, shop, walkable)
             if prefer is not None:
                 outward = np.array(seg.interpolate(0.5, normalized=True).coords[0]) - centre
                 cos = float(outward @ prefer) / (np.linalg.norm(outward) or 1.0)
@@ -107,6 +115,17 @@ def _front_of(
             if score > best_score:
                 best, best_score = seg, score
     return best
+
+
+def _open_share(seg: LineString, shop: Polygon, walkable: Polygon) -> float:
+    """The walkable share of the ``READ_DEPTH_M`` deep strip in front of ``seg``, on the side away from the shop."""
+    share = 0.0
+    for depth in (READ_DEPTH_M, -READ_DEPTH_M):  # left, then right of the segment
+        strip = seg.buffer(depth, single_sided=True)
+        if strip.area <= 0 or strip.intersection(shop).area > 0.5 * strip.area:
+            continue  # the shop's own side
+        share = max(share, strip.intersection(walkable).area / strip.area)
+    return share
 
 
 def _inward_normal(front: LineString, walkable: Polygon) -> tuple[float, float] | None:
