@@ -9,8 +9,8 @@ Three sources, one :class:`FloorPlan`:
   plus short loop edges, with atria at junctions;
 - the seeded procedural generator, which samples anchors and names.
 
-A shop's front is the part of its outline that borders the walkable space;
-its signs go there, facing the walkable side.
+A shop's front is the straight stretch of its outline on the walkable space
+that the most floor looks at; its signs go there, facing the walkable side.
 """
 
 from __future__ import annotations
