@@ -13,9 +13,11 @@ and pays the reward. Needs ``pip install 'sigframe[gym]'``.
 - action: ``[v, omega]`` within the robot's ``v_max`` and ``omega_max``, held
   for ``run.step_s``;
 - reward (``reward=``): ``"correct"`` (default) 1 per venue-map landmark
-  recognised for the first time at its right sign (the scorer's rule: right
-  name within 10 m, from the simulator's truth), ``"recognised"`` 1 per first
-  recognition whether right or not, ``"wrong-penalised"`` +1 right, -1 wrong;
+  grounded for the first time at its right sign (the scorer's rule: right
+  name within 10 m, from the simulator's truth; a name first taken from
+  another shop's sign earns it when a better view moves it to its own),
+  ``"recognised"`` 1 per first recognition whether right or not,
+  ``"wrong-penalised"`` as ``"correct"`` and -1 per grounding at a wrong sign;
 - ``terminated`` when every venue-map landmark is recognised, ``truncated`` at
   ``run.max_sim_time_s``; ``info``: time, new recognitions, the aligned next
   landmark (``subgoal``) and the landmarks found so far.
@@ -102,6 +104,7 @@ class SimMallEnv(gymnasium.Env):
         run_seed = self.cfg.run.seed if seed is None else int(seed)
         self._obs = self.sim.reset(run_seed)
         self.agent = build_agent(self.cfg, self.robot)
+        self._rewarded: set[str] = set()  # names already paid for at their right sign
         self.agent.start(self.sim.venue_map(), seed=run_seed)
         step = self.agent.perceive(self._obs)
         return self._observation(self._obs), self._info(step)
@@ -119,9 +122,13 @@ class SimMallEnv(gymnasium.Env):
 
     def _reward(self, recognition) -> float:
         if self.reward_mode == "recognised":
-            return 1.0
-        right = recognition_is_right(self._truth.truth(), recognition.name, recognition.centroid)
-        return 1.0 if right else (-1.0 if self.reward_mode == "wrong-penalised" else 0.0)
+            return 0.0 if recognition.regrounded else 1.0
+        if not recognition_is_right(self._truth.truth(), recognition.name, recognition.centroid):
+            return -1.0 if self.reward_mode == "wrong-penalised" else 0.0
+        if recognition.name in self._rewarded:
+            return 0.0
+        self._rewarded.add(recognition.name)
+        return 1.0
 
     def _observation(self, obs) -> dict[str, np.ndarray]:
         space = self.observation_space

@@ -1909,18 +1909,23 @@ def test_method_presets_validate_and_bad_ones_are_refused(tmp_path, cli):
     assert res.exit_code == 0 and {m["name"] for m in json.loads(res.output)} == set(names)
 
 
-def test_the_scorer_judges_by_the_sign_a_recognition_belongs_to():
-    from sigframe.harness.scoring import judge_recognition
+def _row_of_shops(*shops: tuple[str, float]):
+    """A world truth of shops in a row along y = 0, each 6 m wide with its sign at (x, 0) facing +y."""
     from sigframe.truth import ShopTruth, SignTruth, WorldTruth
 
-    def shop(k, name, x):
+    truths, signs = [], []
+    for k, (name, x) in enumerate(shops):
         sign = SignTruth(f"sign_{k}", name, f"s{k}", True, (x, 0.0, 3.0), (0.0, 1.0), 4.0, 1.0, "test")
-        return ShopTruth(
-            f"s{k}", name, ((x - 3, -8), (x + 3, -8), (x + 3, 0), (x - 3, 0)), ((x - 3, 0), (x + 3, 0)), (sign.id,)
-        ), sign
+        outline = ((x - 3, -8), (x + 3, -8), (x + 3, 0), (x - 3, 0))
+        truths.append(ShopTruth(f"s{k}", name, outline, ((x - 3, 0), (x + 3, 0)), (sign.id,)))
+        signs.append(sign)
+    return WorldTruth("row", (), (), (), tuple(truths), tuple(signs))
 
-    (a, sa), (b, sb), (c, sc) = shop(0, "Alpha", 0.0), shop(1, "Beta", 6.0), shop(2, "Gamma Express", 12.0)
-    truth = WorldTruth("row", (), (), (), (a, b, c), (sa, sb, sc))
+
+def test_the_scorer_judges_by_the_sign_a_recognition_belongs_to():
+    from sigframe.harness.scoring import judge_recognition
+
+    truth = _row_of_shops(("Alpha", 0.0), ("Beta", 6.0), ("Gamma Express", 12.0))
     on_map = {"Alpha", "Beta"}
     assert judge_recognition(truth, "Alpha", (0.5, 0.8, 3.0), on_map).right  # at its own sign
     off = judge_recognition(truth, "Alpha", (11.0, 1.0, 3.0), on_map)  # the off-map shop's sign, 11 m from Alpha's
@@ -1929,3 +1934,74 @@ def test_the_scorer_judges_by_the_sign_a_recognition_belongs_to():
     assert (mixed.kind, mixed.owner) == ("confusion", "Beta")
     nowhere = judge_recognition(truth, "Alpha", (40.0, 30.0, 3.0), on_map)
     assert (nowhere.kind, nowhere.owner) == ("off_map", None)
+
+
+def test_a_better_view_of_another_sign_moves_a_landmark_and_says_so():
+    from types import SimpleNamespace
+
+    from sigframe.signage import Match, SignageMap, TextInstance
+
+    venue, route, venue_xy = _line_venue()
+    agent = _bare_agent(venue, route, venue_xy, unrestricted_accept=None, candidate_radius_m=None)
+    scores = {0: 0.6, 1: 0.9, 2: 0.7}  # instance 0: another shop's sign; 1: shop1's own; 2: a weaker third sign
+    agent.parts.recognizer = SimpleNamespace(
+        params=SimpleNamespace(h=4, gamma_recall=0.5), rank=lambda ev, cands: [Match("shop1", scores[ev.id])]
+    )
+    agent.signage, agent._rejected, agent.recognitions = SignageMap(), set(), []
+    agent.id_of_name = {lm.name: lm.id for lm in venue.landmarks}
+
+    def seen(k, x):
+        inst = TextInstance(k, np.array([x, 5.0, 2.5]), np.ones(2), None)
+        inst.evidence = lambda: SimpleNamespace(id=k)
+        return agent._recognise(inst, 10.0 * (k + 1))
+
+    first, moved, weaker, again = seen(0, 3.0), seen(1, 12.0), seen(2, 30.0), seen(1, 12.0)
+    assert not first.regrounded and moved.regrounded and weaker is None and again is None
+    assert agent.found["L1"] == pytest.approx([12.0, 5.0]) and agent.signage.entries["shop1"].instance_id == 1
+    assert [r.instance_id for r in agent.recognitions] == [0, 1]
+
+
+def test_the_scorer_counts_a_landmark_by_where_the_agent_ends_holding_it():
+    from types import SimpleNamespace
+
+    from sigframe.agent.core import Recognition
+    from sigframe.harness.scoring import EpisodeScorer
+
+    world = _row_of_shops(("Alpha", 0.0), ("Beta", 20.0), ("Alphaville", 40.0))
+    scorer = EpisodeScorer()
+    scorer.truth = SimpleNamespace(truth=lambda: world, true_pose=lambda: Pose2D(0.0, 0.0, 0.0))
+    episode = SimpleNamespace(agent=SimpleNamespace(venue=SimpleNamespace(names=("Alpha", "Beta"))))
+
+    def grounded(t, name, x, regrounded=False):
+        r = Recognition(t, name, name, 0.9, (x, 0.5, 3.0), int(t), regrounded)
+        scorer.sigframe_episode_step(episode, SimpleNamespace(t=t, recognitions=[r]))
+
+    grounded(10.0, "Alpha", 40.0)  # first read off Alphaville's sign, an off-map shop
+    grounded(30.0, "Alpha", 0.2, regrounded=True)  # a better view of its own sign moves it there
+    grounded(50.0, "Beta", 20.0)  # right, then moved to Alphaville's sign by a view that scored higher
+    grounded(70.0, "Beta", 40.0, regrounded=True)
+    assert scorer._found_since({"Alpha", "Beta"}) == {"Alpha": 30.0}
+    assert scorer._found_since({"Beta"}) == {}  # Alpha right, but the alignment dropped it: not claimed
+    assert [v.kind for _, v in scorer.verdicts] == ["off_map", "right", "right", "off_map"]
+
+
+def test_the_gym_pays_a_landmark_once_at_its_own_sign():
+    from types import SimpleNamespace
+
+    from sigframe.agent.core import Recognition
+    from sigframe.gym import SimMallEnv
+
+    world = _row_of_shops(("Alpha", 0.0), ("Alphaville", 40.0))
+    paid = {}
+    for mode in ("correct", "recognised", "wrong-penalised"):
+        env = SimMallEnv.__new__(SimMallEnv)
+        env.reward_mode, env._truth, env._rewarded = mode, SimpleNamespace(truth=lambda: world), set()
+        groundings = [(40.0, False), (0.2, True), (40.0, True), (0.1, True)]  # off-map sign, own, off-map, own
+        paid[mode] = [
+            env._reward(Recognition(1.0, "Alpha", "L0", 0.9, (x, 0.5, 3.0), 0, moved)) for x, moved in groundings
+        ]
+    assert paid == {
+        "correct": [0.0, 1.0, 0.0, 0.0],
+        "recognised": [1.0, 0.0, 0.0, 0.0],
+        "wrong-penalised": [-1.0, 1.0, -1.0, 0.0],
+    }

@@ -39,7 +39,10 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class Recognition:
-    """A landmark the agent recognised for the first time: its name, score and where the sign is."""
+    """A landmark the agent recognised: its name, score and where the sign is.
+
+    The first for each name, then one each time a better-scoring view grounds the name at another text
+    instance (``regrounded``): the signage map then places the landmark at that sign instead."""
 
     t: float
     name: str
@@ -47,6 +50,7 @@ class Recognition:
     score: float
     centroid: tuple[float, float, float]
     instance_id: int
+    regrounded: bool = False
 
 
 @dataclass
@@ -239,14 +243,20 @@ class SignageAgent:
         if top.score < gamma or (top.name, inst.id) in self._rejected:
             return None
         lid = self.id_of_name[top.name]
+        before = self.signage.entries.get(top.name)
         new = self.signage.update(top.name, inst, top.score, t)
-        self.found[lid] = np.asarray(self.signage.entries[top.name].centroid[:2])
+        entry = self.signage.entries[top.name]
+        self.found[lid] = np.asarray(entry.centroid[:2])
         self.last_id = lid
-        if not new:
+        regrounded = before is not None and entry.instance_id != before.instance_id
+        if not (new or regrounded):
             return None
-        recognition = Recognition(t, top.name, lid, top.score, tuple(map(float, inst.centroid)), inst.id)
+        recognition = Recognition(t, top.name, lid, top.score, tuple(map(float, inst.centroid)), inst.id, regrounded)
         self.recognitions.append(recognition)
-        log.info("t=%.1f recognised %s (%.2f)", t, top.name, top.score)
+        if regrounded:
+            log.info("t=%.1f %s placed at another sign that matches it better (%.2f)", t, top.name, top.score)
+        else:
+            log.info("t=%.1f recognised %s (%.2f)", t, top.name, top.score)
         return recognition
 
     def _candidates(self, centroid) -> set[str] | None:

@@ -67,7 +67,8 @@ class RerunRecorder:
         )
         for r in step.recognitions:
             right = self.scorer.is_right(r) if self.scorer is not None else None
-            self.event(step.t, f"recognised {r.name} ({r.score:.2f})" + (", WRONG" if right is False else ""))
+            what = "placed at another sign" if r.regrounded else "recognised"
+            self.event(step.t, f"{what} {r.name} ({r.score:.2f})" + (", WRONG" if right is False else ""))
         if step.stop is None:
             self.step(
                 step.t,

@@ -3,9 +3,11 @@
 :class:`EpisodeScorer` observes an episode through the episode hooks and, when
 the environment has a :class:`~sigframe.truth.TruthProvider`, adds the metrics
 that need truth: ``signs_total`` (venue-map landmarks that are in the world),
-``signs_recognized`` (distinct landmarks recognised at their own sign: the
-nearest shop sign within 10 m of the fused instance shows that name),
-``false_recognitions`` (distinct names recognised wrongly) split into
+``signs_recognized`` (distinct landmarks the agent ends holding at their own
+sign: the nearest shop sign within 10 m of the fused instance shows that name;
+every grounding is judged, the first and each later move of a name to another
+sign, and a name counts by its last one), ``false_recognitions`` (distinct
+names grounded wrongly at some time) split into
 ``false_off_map`` (signs of shops the venue map does not show, or no shop
 sign) and ``false_confusions`` (another landmark's sign), ``coverage``, ``time_per_sign_s``,
 ``explored_fraction``, and the true ``path_length_m``. Without truth those
@@ -120,6 +122,17 @@ class EpisodeScorer:
     def is_right(self, recognition) -> bool | None:
         return next((v.right for r, v in self.verdicts if r is recognition), None)
 
+    def _found_since(self, held: set[str]) -> dict[str, float]:
+        """The names whose last grounding was at their own sign and that the agent still holds, each with the
+        time of its first right grounding after its last wrong one."""
+        since: dict[str, float | None] = {}
+        for r, v in self.verdicts:
+            if not v.right:
+                since[r.name] = None
+            elif since.get(r.name) is None:
+                since[r.name] = r.t
+        return {name: t for name, t in since.items() if t is not None and name in held}
+
     @hookimpl
     def sigframe_episode_metrics(self, episode, metrics: dict[str, Any]) -> dict[str, Any]:
         if self.truth is None:
@@ -127,7 +140,9 @@ class EpisodeScorer:
         world = self.truth.truth()
         names_on_map = set(episode.agent.venue.names)
         total = len({s.name for s in world.shops} & names_on_map)
-        correct = sorted({r.name for r, v in self.verdicts if v.right})
+        held = set(episode.agent.signage.entries)  # a name the alignment dropped for good is not claimed
+        found_since = self._found_since(held)
+        correct = sorted(found_since)
         wrong = sorted({r.name for r, v in self.verdicts if not v.right})
         t = metrics["sim_time_s"]
         xy = np.array([(x, y) for _, x, y, _ in self.true_trajectory]).reshape(-1, 2)
@@ -145,7 +160,7 @@ class EpisodeScorer:
             "explored_fraction": round(explored_fraction(world, episode.agent.grid), 3),
             "recognized": correct,
             "wrong": wrong,
-            "first_recognition_s": {r.name: round(r.t, 2) for r, v in self.verdicts if v.right},
+            "first_recognition_s": {name: round(t, 2) for name, t in found_since.items()},
             "false_recognition_log": [
                 {
                     "t": round(r.t, 2),
