@@ -16,6 +16,7 @@ from sigframe_plugins.recognizers.open_set import (
     Calibration,
     background_names,
     camera_like,
+    confident_disagreement,
     fit_calibration,
     read_names_file,
 )
@@ -128,6 +129,56 @@ def test_the_surplus_is_the_share_of_the_reading_beyond_a_name_it_holds():
 def test_a_cached_calibration_with_negative_weights_is_refused():
     with pytest.raises(ValueError, match="non-negative"):
         Calibration.from_json({"weights": [0.0, -1.0, 1.0, 1.0], "version": 2}, "x.json")
+    with pytest.raises(ValueError, match="non-positive"):  # a disagreement that would raise the probability
+        Calibration.from_json({"weights": [0.0, 1.0, 1.0, 1.0, 0.5], "version": 2}, "x.json")
+    with pytest.raises(ValueError, match="not a calibration"):
+        Calibration.from_json({"weights": [0.0, 1.0, 1.0], "version": 2}, "x.json")
+    assert Calibration.from_json({"weights": [0.0, 1.0, 1.0, 1.0, -2.0], "version": 2}, "x.json").weights[4] == -2.0
+
+
+def test_the_disagreement_is_how_surely_the_closest_reading_says_another_name():
+    assert confident_disagreement([("居仔", 1.0)], "鳳仔") == pytest.approx(0.5)
+    assert confident_disagreement([("居仔", 0.3)], "鳳仔") == pytest.approx(0.15)  # a doubtful reading says less
+    assert confident_disagreement([("鳳仔", 0.6), ("居仔", 1.0)], "鳳仔") == 0.0  # one reading of the name will do
+    assert confident_disagreement([("HARBOUR  mair", 0.9)], "Harbour Mair") == 0.0  # case and spaces aside
+    assert confident_disagreement([("Harbour Meaza", 1.0), ("H Ha", 0.99)], "Harbour Mair") == pytest.approx(
+        1 - 9 / 12  # the closest reading ("harbourmeaza" against "harbourmair": 3 edits in 12), not the fragment
+    )
+    assert confident_disagreement([("居仔", 0.4), ("居仔", 0.9)], "鳳仔") == pytest.approx(0.45)  # ties: the surer
+    assert confident_disagreement([], "鳳仔") == 0.0  # no reading says nothing
+
+
+def test_a_calibration_with_the_disagreement_falls_as_the_reading_says_another_name():
+    """Hard negatives read confidently as themselves: the fit weighs the disagreement <= 0, and a reading of
+    another name lowers the probability that a match with the same score and margin is right."""
+    listed = [f"Name {k}" for k in range(80)]
+    queue: list[str] = []
+
+    def render(name):
+        queue.append(name)
+        return [np.full((20, 60, 3), len(queue) % 255, np.uint8)]
+
+    def describe(img):
+        return TextEvidence(np.zeros(2), None, ((queue[-1], 1.0),))
+
+    def make_scorer(on_map, background):
+        def features(evidence):
+            query = evidence.texts[0][0]
+            rng = np.random.default_rng(zlib.crc32(query.encode()))
+            out = {}
+            for n in on_map:  # a hard negative looks as much like its landmark as the landmark's own sign
+                s = 0.9 if n == query or query.startswith(n) else rng.uniform(0.1, 0.6)
+                out[n] = (s, s - 0.5, 0.8 if s == 0.9 else 0.3, confident_disagreement(evidence.texts, n))
+            return out
+
+        return features
+
+    cal = fit_calibration(make_scorer, lambda img: describe(img), render, listed, background_count=10)
+    assert len(cal.weights) == 5 and min(cal.weights[1:4]) >= 0 and cal.weights[4] < 0
+    probs = [cal.probability(0.9, 0.4, 0.8, d) for d in np.linspace(0, 1, 11)]
+    assert probs == sorted(probs, reverse=True)
+    with pytest.raises(ValueError, match="4 features got 3"):
+        cal.probability(0.9, 0.4, 0.8)
 
 
 def test_camera_like_queries_are_small_and_keep_colour():
@@ -184,3 +235,17 @@ def test_a_sign_that_reads_a_landmark_whole_with_more_text_is_rejected_with_surp
     assert _recognise(spotter, landmarks, sign, gamma_recall=0.65, surplus_max=0.2) is None
     own = _recognise(spotter, landmarks, _sign("Harbour Mair"), gamma_recall=0.65, surplus_max=0.2)
     assert own is not None and own.name == "Harbour Mair"  # the landmark's own sign has nothing beyond it
+
+
+def test_a_sign_read_surely_as_another_name_is_rejected_with_the_disagreement(spotter):
+    """procedural-b, start 0, seed 1 (-bend): the off-map shops Harbour Meaza and Stos House, read whole, were
+    taken for the landmarks Harbour Seaxcear and Vusmon House at 0.507 and 0.509. Weighing the reading's
+    disagreement rejects them, and the landmarks' own signs are still taken."""
+    calibrated = {"calibrated": True, "gamma_recall": 0.5}
+    for off_map, landmark in [("Harbour Meaza", "Harbour Seaxcear"), ("Stos House", "Vusmon House")]:
+        landmarks = [landmark, "Briketenia", "CHIMAC", "Circle K"]
+        taken = _recognise(spotter, landmarks, _sign(off_map), **calibrated)
+        assert taken is not None and taken.name == landmark
+        assert _recognise(spotter, landmarks, _sign(off_map), **calibrated, reading_disagreement=True) is None
+        own = _recognise(spotter, landmarks, _sign(landmark), **calibrated, reading_disagreement=True)
+        assert own is not None and own.name == landmark and own.score >= 0.9

@@ -24,6 +24,7 @@ from .open_set import (
     Calibration,
     background_names,
     cached_calibration,
+    confident_disagreement,
     fit_calibration,
     read_names_file,
 )
@@ -46,7 +47,10 @@ class RetrievalRecognizer(Recognizer):
     map name that loses to one of them is not a match. ``calibrated`` turns the
     score into a probability (logistic in s, its margin over the best competitor
     and the reading's edit similarity, fitted on the generator's renders of
-    background names), so ``gamma_recall`` is a probability threshold.
+    background names), so ``gamma_recall`` is a probability threshold; with
+    ``reading_disagreement`` it also falls as the reading closest to the name
+    more confidently says another one (a sign read "居仔" at confidence 1.0 is
+    not the landmark 鳳仔, however well its glyphs match).
     ``surplus_max`` rejects a name whose sign reads it whole with more text on
     the same line (another shop of the chain).
     """
@@ -71,6 +75,12 @@ class RetrievalRecognizer(Recognizer):
             False,
             description="score = calibrated probability that the sign shows the name (gamma_recall is then a "
             "probability); fitted once per spotter, generator and background on generated renders, cached",
+        )
+        reading_disagreement: bool = Field(
+            False,
+            description="calibrated: a fourth feature, how confidently the reading closest to the name says "
+            "another (its confidence times one less its edit similarity), weighed <= 0 by the fit (beyond the "
+            "paper)",
         )
         surplus_max: float | None = Field(
             None,
@@ -105,6 +115,7 @@ class RetrievalRecognizer(Recognizer):
                     repr(p.evidence),
                     repr(p.string_weight),
                     str(p.background),
+                    *(["disagreement"] if p.reading_disagreement else []),
                     content_digest(path),
                 ],
                 lambda: fit_calibration(
@@ -166,14 +177,21 @@ class _Scorer:
     def best_background(self, evidence: TextEvidence) -> float:
         return max(self.scores(self.background, evidence).values()) if self.background else -1.0
 
-    def features(self, evidence: TextEvidence) -> dict[str, tuple[float, float, float]]:
-        """Per map name: (s, s - the best other map or background name, edit similarity of the reading)."""
+    def features(self, evidence: TextEvidence) -> dict[str, tuple[float, ...]]:
+        """Per map name: (s, s - the best other map or background name, edit similarity of the reading), and
+        with ``reading_disagreement`` the reading's :func:`confident_disagreement` with the name."""
         raw = self.scores(self.pool, evidence)
         best = max(raw, key=raw.get)
         runner_up = max((s for n, s in raw.items() if n != best), default=-1.0)
         background = self.best_background(evidence)
+        disagree = self.params.reading_disagreement
         return {
-            name: (s, s - max(runner_up if name == best else raw[best], background), _string_similarity(evidence, name))
+            name: (
+                s,
+                s - max(runner_up if name == best else raw[best], background),
+                _string_similarity(evidence, name),
+                *((confident_disagreement(evidence.texts, name),) if disagree else ()),
+            )
             for name, s in raw.items()
         }
 

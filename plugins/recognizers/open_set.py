@@ -5,7 +5,8 @@
   look more like one of many unrelated shop names than like the few landmarks.
 - :class:`Calibration`: the recognition score as a probability that the sign shows the name, a logistic
   function of the raw score s, the margin of s over the best competitor (every other map name and the
-  background) and the edit similarity of the spotter's reading; monotone in each (non-negative weights).
+  background) and the edit similarity of the spotter's reading, rising in each (non-negative weights); and,
+  where asked, falling in how confidently the reading says another name (:func:`confident_disagreement`).
   It is fitted on renders the recognizer's own generator makes of names from the background list
   (:func:`fit_calibration`: names on a pretend map, names off it, hard negatives of the pretend map's
   names), never on a benchmark or a venue, so one ``gamma_recall`` means the same everywhere.
@@ -24,7 +25,7 @@ import numpy as np
 from rapidfuzz.distance import Levenshtein
 
 from sigframe.errors import InputError
-from sigframe.signage import TextEvidence, fold_name
+from sigframe.signage import TextEvidence, fold_name, normalise_reading
 
 log = logging.getLogger(__name__)
 
@@ -59,16 +60,31 @@ def far_from(names: Sequence[str], exclude: Sequence[str], similar: float = 0.8)
     return [n for n in names if all(Levenshtein.normalized_similarity(fold_name(n), t) < similar for t in taken)]
 
 
+def confident_disagreement(texts: Sequence[tuple[str, float]], name: str) -> float:
+    """How surely the reading closest to ``name`` says something else: its confidence times one less its edit
+    similarity (as normalised for comparison; ties go to the more confident reading). A sign read "居仔" at
+    confidence 1.0 says 0.5 against the name 鳳仔, where a blurred "居仔" at 0.3 says 0.15 and a reading of
+    the name itself 0; no reading says nothing (0)."""
+    target = normalise_reading(name)
+    if not texts or not target:
+        return 0.0
+    similar, conf = max((Levenshtein.normalized_similarity(normalise_reading(t), target), float(c)) for t, c in texts)
+    return max(0.0, min(1.0, conf)) * (1.0 - similar)
+
+
 @dataclass(frozen=True)
 class Calibration:
-    """p(name | evidence) = sigmoid(w0 + w1 s + w2 (s - best competitor) + w3 edit similarity)."""
+    """p(name | evidence) = sigmoid(w0 + w1 s + w2 (s - best competitor) + w3 edit similarity
+    [+ w4 confident disagreement]), w1..w3 >= 0 and w4 <= 0: monotone in each feature."""
 
-    weights: tuple[float, float, float, float]
+    weights: tuple[float, ...]
     samples: int = 0
 
-    def probability(self, score: float, margin: float, string: float) -> float:
-        w0, w1, w2, w3 = self.weights
-        return float(1.0 / (1.0 + np.exp(-(w0 + w1 * score + w2 * margin + w3 * string))))
+    def probability(self, score: float, margin: float, string: float, *disagreement: float) -> float:
+        if len(disagreement) != len(self.weights) - 4:
+            raise ValueError(f"a calibration of {len(self.weights) - 1} features got {3 + len(disagreement)}")
+        z = float(np.dot(self.weights, (1.0, score, margin, string, *disagreement)))
+        return float(1.0 / (1.0 + np.exp(-z)))
 
     def to_json(self) -> dict:
         return {"weights": list(self.weights), "samples": self.samples, "version": FIT_VERSION}
@@ -76,10 +92,13 @@ class Calibration:
     @classmethod
     def from_json(cls, doc: dict, where: str) -> Calibration:
         w = doc.get("weights")
-        if doc.get("version") != FIT_VERSION or not isinstance(w, list) or len(w) != 4:
+        if doc.get("version") != FIT_VERSION or not isinstance(w, list) or len(w) not in (4, 5):
             raise ValueError(f"{where}: not a calibration of version {FIT_VERSION}")
-        if not all(np.isfinite(w)) or min(w[1:]) < 0:
-            raise ValueError(f"{where}: weights {w} are not finite and non-negative")
+        if not all(np.isfinite(w)) or min(w[1:4]) < 0 or (len(w) == 5 and w[4] > 0):
+            raise ValueError(
+                f"{where}: weights {w} are not finite, non-negative (s, margin, similarity) and "
+                "non-positive (disagreement)"
+            )
         return cls(tuple(float(x) for x in w), int(doc.get("samples", 0)))
 
 
@@ -135,10 +154,11 @@ def fit_calibration(
     """Fit the calibration on generated data: ``map_size`` of ``names`` on a pretend map, as many off it (half
     of them hard negatives of the map's names), ``background_count`` of the rest as the background; each
     query is a generator render (``render``) made camera-like and spotted (``describe``);
-    ``make_scorer(map_names, background)(evidence)`` gives each map name's (s, margin, edit similarity).
-    One sample per query, its best match: positive when that is the query's own name, negative otherwise (an
-    off-map query's best match is always wrong). Log-loss, classes weighted equally, the weights of s, margin
-    and similarity kept >= 0 (monotone)."""
+    ``make_scorer(map_names, background)(evidence)`` gives each map name's (s, margin, edit similarity) or
+    (s, margin, edit similarity, confident disagreement). One sample per query, its best match: positive when
+    that is the query's own name, negative otherwise (an off-map query's best match is always wrong).
+    Log-loss, classes weighted equally, the weights of s, margin and similarity kept >= 0 and that of the
+    disagreement <= 0 (monotone)."""
     from scipy.optimize import minimize
 
     rng = np.random.default_rng([seed, 0xCA1])
@@ -161,7 +181,8 @@ def fit_calibration(
             top = max(features, key=lambda n: features[n][0])  # the decision is about the best match only
             X.append(features[top])
             y.append(float(top == name))
-    X, y = np.asarray(X, float).reshape(-1, 3), np.asarray(y, float)
+    width = len(X[0]) if X else 3
+    X, y = np.asarray(X, float).reshape(-1, width), np.asarray(y, float)
     if y.sum() < 5 or (1 - y).sum() < 5:
         raise InputError(
             f"calibration: too few generated queries of each kind ({int(y.sum())} right best matches, "
@@ -176,7 +197,8 @@ def fit_calibration(
         grad = A.T @ (weight * (p - y))
         return nll + 1e-4 * w[1:] @ w[1:], grad + np.r_[0.0, 2e-4 * w[1:]]
 
-    res = minimize(loss, np.zeros(4), jac=True, method="L-BFGS-B", bounds=[(None, None)] + [(0, None)] * 3)
+    bounds = [(None, None)] + [(0, None)] * 3 + [(None, 0)] * (width - 3)
+    res = minimize(loss, np.zeros(width + 1), jac=True, method="L-BFGS-B", bounds=bounds)
     log.info("recognition calibration fitted on %d pairs (%d true): weights %s", len(y), int(y.sum()), res.x)
     return Calibration(tuple(float(v) for v in res.x), len(y))
 
