@@ -115,7 +115,7 @@ class RetrievalRecognizer(Recognizer):
                     repr(p.evidence),
                     repr(p.string_weight),
                     str(p.background),
-                    *(["disagreement"] if p.reading_disagreement else []),
+                    *(["disagreement after the rest"] if p.reading_disagreement else []),
                     content_digest(path),
                 ],
                 lambda: fit_calibration(

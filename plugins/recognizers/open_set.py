@@ -158,7 +158,7 @@ def fit_calibration(
     (s, margin, edit similarity, confident disagreement). One sample per query, its best match: positive when
     that is the query's own name, negative otherwise (an off-map query's best match is always wrong).
     Log-loss, classes weighted equally, the weights of s, margin and similarity kept >= 0 and that of the
-    disagreement <= 0 (monotone)."""
+    disagreement <= 0 (monotone), fitted after the others with those held."""
     from scipy.optimize import minimize
 
     rng = np.random.default_rng([seed, 0xCA1])
@@ -197,10 +197,16 @@ def fit_calibration(
         grad = A.T @ (weight * (p - y))
         return nll + 1e-4 * w[1:] @ w[1:], grad + np.r_[0.0, 2e-4 * w[1:]]
 
-    bounds = [(None, None)] + [(0, None)] * 3 + [(None, 0)] * (width - 3)
-    res = minimize(loss, np.zeros(width + 1), jac=True, method="L-BFGS-B", bounds=bounds)
-    log.info("recognition calibration fitted on %d pairs (%d true): weights %s", len(y), int(y.sum()), res.x)
-    return Calibration(tuple(float(v) for v in res.x), len(y))
+    # s, margin and similarity first; the disagreement then on top of them, the others held, so that it can
+    # only lower a match's probability (left free, it took over the similarity's part and let doubtful
+    # readings of other names through on their margin alone)
+    bounds = [(None, None)] + [(0, None)] * 3 + [(0, 0)] * (width - 3)
+    w = minimize(loss, np.zeros(width + 1), jac=True, method="L-BFGS-B", bounds=bounds).x
+    if width > 3:
+        bounds = [(v, v) for v in w[:4]] + [(None, 0)] * (width - 3)
+        w = minimize(loss, w, jac=True, method="L-BFGS-B", bounds=bounds).x
+    log.info("recognition calibration fitted on %d pairs (%d true): weights %s", len(y), int(y.sum()), w)
+    return Calibration(tuple(float(v) for v in w), len(y))
 
 
 def cached_calibration(key_parts: Sequence[str], fit: Callable[[], Calibration]) -> Calibration:
