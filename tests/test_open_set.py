@@ -173,8 +173,18 @@ def test_a_calibration_with_the_disagreement_falls_as_the_reading_says_another_n
 
         return features
 
-    cal = fit_calibration(make_scorer, lambda img: describe(img), render, listed, background_count=10)
+    cal = fit_calibration(make_scorer, describe, render, listed, background_count=10)
     assert len(cal.weights) == 5 and min(cal.weights[1:4]) >= 0 and cal.weights[4] < 0
+    # fitted after the others, with them held: they are the fit without it, so it can only lower a probability
+    queue.clear()
+    without = fit_calibration(
+        lambda on, bg: lambda ev: {n: f[:3] for n, f in make_scorer(on, bg)(ev).items()},
+        describe,
+        render,
+        listed,
+        background_count=10,
+    )
+    assert cal.weights[:4] == pytest.approx(without.weights, rel=1e-2, abs=1e-3)
     probs = [cal.probability(0.9, 0.4, 0.8, d) for d in np.linspace(0, 1, 11)]
     assert probs == sorted(probs, reverse=True)
     with pytest.raises(ValueError, match="4 features got 3"):
