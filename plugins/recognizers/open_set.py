@@ -83,7 +83,8 @@ class Calibration:
     def probability(self, score: float, margin: float, string: float, *disagreement: float) -> float:
         if len(disagreement) != len(self.weights) - 4:
             raise ValueError(f"a calibration of {len(self.weights) - 1} features got {3 + len(disagreement)}")
-        z = float(np.dot(self.weights, (1.0, score, margin, string, *disagreement)))
+        w0, w1, w2, w3, *w4 = self.weights
+        z = w0 + w1 * score + w2 * margin + w3 * string + sum(w * d for w, d in zip(w4, disagreement))
         return float(1.0 / (1.0 + np.exp(-z)))
 
     def to_json(self) -> dict:
