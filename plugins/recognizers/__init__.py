@@ -79,8 +79,8 @@ class RetrievalRecognizer(Recognizer):
         reading_disagreement: bool = Field(
             False,
             description="calibrated: a fourth feature, how confidently the reading closest to the name says "
-            "another (its confidence times one less its edit similarity), weighed <= 0 by the fit (beyond the "
-            "paper)",
+            "another (its confidence times one less its edit similarity), weighed <= 0 by a fit after the other "
+            "three, with them held, so it only lowers a match's probability (beyond the paper)",
         )
         surplus_max: float | None = Field(
             None,
