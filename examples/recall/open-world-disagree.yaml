@@ -1,15 +1,5 @@
 # Beyond the paper: the recognition of ours-open-world-disagree: open-world-bend.yaml whose calibration also
 # weighs how confidently the reading closest to a name says another (recognizer reading_disagreement).
-spotter:
-  name: ppocr
-  params: {det_score_mode: slow, det_precision: int8, zoom_regions: 3, arc_regions: 3}
-generator: {name: synth}
+base: open-world-bend.yaml
 recognizer:
-  name: retrieval
-  params:
-    evidence: visual+chars
-    string_weight: 0.3
-    calibrated: true
-    gamma_recall: 0.5
-    surplus_max: 0.2
-    reading_disagreement: true
+  params: {reading_disagreement: true}
