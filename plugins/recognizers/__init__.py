@@ -11,7 +11,6 @@ from typing import ClassVar
 import numpy as np
 from pydantic import Field
 from rapidfuzz import fuzz
-from rapidfuzz.distance import Levenshtein
 
 from sigframe import hookimpl
 from sigframe.components import Generator, Recognizer, Spotter
@@ -24,6 +23,7 @@ from .open_set import (
     Calibration,
     background_names,
     cached_calibration,
+    closest_reading,
     confident_disagreement,
     fit_calibration,
     read_names_file,
@@ -203,10 +203,7 @@ def _main_evidence(spotter: Spotter, img: np.ndarray) -> TextEvidence | None:
 
 
 def _string_similarity(evidence: TextEvidence, name: str) -> float:
-    target = normalise_reading(name)
-    return max(
-        (Levenshtein.normalized_similarity(normalise_reading(t), target) for t, _ in evidence.texts), default=0.0
-    )
+    return closest_reading(evidence.texts, name)[0]
 
 
 # How much of a name a reading of its length must hold to be the name (a fifth misread at most).

@@ -60,15 +60,23 @@ def far_from(names: Sequence[str], exclude: Sequence[str], similar: float = 0.8)
     return [n for n in names if all(Levenshtein.normalized_similarity(fold_name(n), t) < similar for t in taken)]
 
 
+def closest_reading(texts: Sequence[tuple[str, float]], name: str) -> tuple[float, float]:
+    """(edit similarity, confidence) of the reading most like ``name``, both normalised for comparison
+    (:func:`~sigframe.signage.normalise_reading`); ties go to the more confident reading; (0, 0) with none."""
+    target = normalise_reading(name)
+    return max(
+        ((Levenshtein.normalized_similarity(normalise_reading(t), target), float(c)) for t, c in texts),
+        default=(0.0, 0.0),
+    )
+
+
 def confident_disagreement(texts: Sequence[tuple[str, float]], name: str) -> float:
     """How surely the reading closest to ``name`` says something else: its confidence times one less its edit
-    similarity (as normalised for comparison; ties go to the more confident reading). A sign read "居仔" at
-    confidence 1.0 says 0.5 against the name 鳳仔, where a blurred "居仔" at 0.3 says 0.15 and a reading of
-    the name itself 0; no reading says nothing (0)."""
-    target = normalise_reading(name)
-    if not texts or not target:
+    similarity (:func:`closest_reading`). A sign read "居仔" at confidence 1.0 says 0.5 against the name 鳳仔,
+    where a blurred "居仔" at 0.3 says 0.15 and a reading of the name itself 0; no reading says nothing (0)."""
+    if not texts or not normalise_reading(name):
         return 0.0
-    similar, conf = max((Levenshtein.normalized_similarity(normalise_reading(t), target), float(c)) for t, c in texts)
+    similar, conf = closest_reading(texts, name)
     return max(0.0, min(1.0, conf)) * (1.0 - similar)
 
 
