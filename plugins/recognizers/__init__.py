@@ -20,6 +20,7 @@ from sigframe.signage import Match, PriorPool, TextEvidence, normalise_reading, 
 
 from .open_set import (
     BACKGROUND_FILE,
+    HOLD_MIN,
     Calibration,
     background_names,
     cached_calibration,
@@ -115,7 +116,7 @@ class RetrievalRecognizer(Recognizer):
                     repr(p.evidence),
                     repr(p.string_weight),
                     str(p.background),
-                    *(["disagreement after the rest"] if p.reading_disagreement else []),
+                    *(["disagreement after the rest, fragments spared"] if p.reading_disagreement else []),
                     content_digest(path),
                 ],
                 lambda: fit_calibration(
@@ -204,10 +205,6 @@ def _main_evidence(spotter: Spotter, img: np.ndarray) -> TextEvidence | None:
 
 def _string_similarity(evidence: TextEvidence, name: str) -> float:
     return closest_reading(evidence.texts, name)[0]
-
-
-# How much of a name a reading of its length must hold to be the name (a fifth misread at most).
-HOLD_MIN = 0.8
 
 
 def surplus_text(evidence: TextEvidence, name: str) -> float:

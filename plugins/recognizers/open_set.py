@@ -31,6 +31,9 @@ log = logging.getLogger(__name__)
 
 BACKGROUND_FILE = Path(__file__).parent / "data" / "background_names.txt"
 FIT_VERSION = 2  # bump when the fitting data or features change: cached fits are keyed by it
+# How much of a name a reading must hold to be the name, or a stretch of the name must match for the reading to
+# be a fragment of it (a fifth misread at most).
+HOLD_MIN = 0.8
 
 
 def read_names_file(path: Path) -> list[str]:
@@ -70,14 +73,31 @@ def closest_reading(texts: Sequence[tuple[str, float]], name: str) -> tuple[floa
     )
 
 
+def reading_agreement(text: str, name: str) -> float:
+    """How far a reading agrees with ``name`` (both normalised for comparison): their edit similarity, or for a
+    fragment of the name, how well the name holds it. A fragment is a reading shorter than the name that is
+    within ``HOLD_MIN`` edit similarity of one of the name's stretches of its length (a fifth misread at most,
+    so a reading of one or two glyphs must be in the name as it is): "川" of the sign 川濃, its second glyph
+    lost to blur or to the view's edge, agrees 1.0 where its edit similarity is 0.5."""
+    t, n = normalise_reading(text), normalise_reading(name)
+    similar = Levenshtein.normalized_similarity(t, n)
+    if 0 < len(t) < len(n):
+        held = max(Levenshtein.normalized_similarity(t, n[i : i + len(t)]) for i in range(len(n) - len(t) + 1))
+        if held >= HOLD_MIN:
+            return max(similar, held)
+    return similar
+
+
 def confident_disagreement(texts: Sequence[tuple[str, float]], name: str) -> float:
-    """How surely the reading closest to ``name`` says something else: its confidence times one less its edit
-    similarity (:func:`closest_reading`). A sign read "居仔" at confidence 1.0 says 0.5 against the name 鳳仔,
-    where a blurred "居仔" at 0.3 says 0.15 and a reading of the name itself 0; no reading says nothing (0)."""
+    """How surely the reading that agrees most with ``name`` (:func:`reading_agreement`; ties go to the more
+    confident reading) says something else: its confidence times one less its agreement. A sign read "居仔"
+    at confidence 1.0 says 0.5 against the name 鳳仔, where a blurred "居仔" at 0.3 says 0.15, and a reading
+    of the name itself or of a fragment of it ("川" of 川濃) 0: a fragment shows less of the sign, not
+    another name. No reading says nothing (0)."""
     if not texts or not normalise_reading(name):
         return 0.0
-    similar, conf = closest_reading(texts, name)
-    return max(0.0, min(1.0, conf)) * (1.0 - similar)
+    agree, conf = max((reading_agreement(t, name), float(c)) for t, c in texts)
+    return max(0.0, min(1.0, conf)) * (1.0 - agree)
 
 
 @dataclass(frozen=True)
