@@ -7,7 +7,6 @@ import zlib
 import numpy as np
 import pytest
 from PIL import Image
-from rapidfuzz.distance import Levenshtein
 
 from sigframe import default_registry
 from sigframe.errors import InputError
@@ -19,8 +18,8 @@ from sigframe_plugins.recognizers.open_set import (
     camera_like,
     confident_disagreement,
     fit_calibration,
+    is_fragment,
     read_names_file,
-    reading_agreement,
 )
 
 REG = default_registry()
@@ -150,22 +149,19 @@ def test_the_disagreement_is_how_surely_the_closest_reading_says_another_name():
     assert confident_disagreement([], "鳳仔") == 0.0  # no reading says nothing
 
 
-def test_a_fragment_of_the_name_does_not_disagree_with_it():
-    assert reading_agreement("川", "川濃") == 1.0  # the second glyph lost: edit similarity 0.5
+def test_a_fragment_of_the_name_says_nothing_against_it():
+    assert is_fragment("川", "川濃")  # the second glyph lost: edit similarity 0.5
     assert confident_disagreement([("川", 0.98), ("川", 0.9)], "川濃") == 0.0
-    assert reading_agreement("Circle", "Circle K") == 1.0
-    assert reading_agreement("Harbour Mai", "Harbour Mair") == 1.0
-    # a reading as long as the name, or longer, is no fragment: "楠天軒" is another shop than 楠天
-    assert reading_agreement("楠天軒", "楠天") == pytest.approx(2 / 3)
+    assert is_fragment("Circle", "Circle K") and is_fragment("Harbour Mai", "Harbour Mair")
+    assert is_fragment("樂膳坊", "樂膳坊茶餐廳") and not is_fragment("樂脂坊", "樂膳坊茶餐廳")  # 1 misread in 3
+    # as long as the name or longer is no fragment: "楠天軒" is another shop than 楠天
+    assert not is_fragment("楠天軒", "楠天") and not is_fragment("特天", "楠天")
     assert confident_disagreement([("特天", 0.7)], "楠天") == pytest.approx(0.35)
     # a short reading the name does not hold still disagrees: "州" is no part of 川濃
-    assert reading_agreement("州", "川濃") == 0.0
+    assert not is_fragment("州", "川濃") and not is_fragment("H Ha", "Harbour Mair")
     assert confident_disagreement([("州", 0.8)], "川濃") == pytest.approx(0.8)
-    # a fragment with a glyph misread is held less than HOLD_MIN: its edit similarity stands
-    assert reading_agreement("樂膳坊", "樂膳坊茶餐廳") == 1.0
-    assert reading_agreement("樂脂坊", "樂膳坊茶餐廳") == pytest.approx(
-        Levenshtein.normalized_similarity("樂脂坊", "樂膳坊茶餐廳")
-    )
+    # a fragment beside whole readings of another name cancels nothing: 品崇 is not 廚品
+    assert confident_disagreement([("品崇", 1.0), ("品", 0.9)], "廚品") == pytest.approx(1.0)
 
 
 def test_a_calibration_with_the_disagreement_falls_as_the_reading_says_another_name():

@@ -73,31 +73,30 @@ def closest_reading(texts: Sequence[tuple[str, float]], name: str) -> tuple[floa
     )
 
 
-def reading_agreement(text: str, name: str) -> float:
-    """How far a reading agrees with ``name`` (both normalised for comparison): their edit similarity, or for a
-    fragment of the name, how well the name holds it. A fragment is a reading shorter than the name that is
-    within ``HOLD_MIN`` edit similarity of one of the name's stretches of its length (a fifth misread at most,
-    so a reading of one or two glyphs must be in the name as it is): "川" of the sign 川濃, its second glyph
-    lost to blur or to the view's edge, agrees 1.0 where its edit similarity is 0.5."""
+def is_fragment(text: str, name: str) -> bool:
+    """Whether a reading is a fragment of ``name`` (both normalised for comparison): shorter than the name and
+    within ``HOLD_MIN`` edit similarity of one of the name's stretches of its length, a fifth misread at most,
+    so a reading of one or two glyphs must be in the name as it is. "川" of the sign 川濃, its second glyph
+    lost to blur or to the view's edge, is one; "州" and "楠天軒" (of 楠天) are not."""
     t, n = normalise_reading(text), normalise_reading(name)
-    similar = Levenshtein.normalized_similarity(t, n)
-    if 0 < len(t) < len(n):
-        held = max(Levenshtein.normalized_similarity(t, n[i : i + len(t)]) for i in range(len(n) - len(t) + 1))
-        if held >= HOLD_MIN:
-            return max(similar, held)
-    return similar
+    if not 0 < len(t) < len(n):
+        return False
+    return any(Levenshtein.normalized_similarity(t, n[i : i + len(t)]) >= HOLD_MIN for i in range(len(n) - len(t) + 1))
 
 
 def confident_disagreement(texts: Sequence[tuple[str, float]], name: str) -> float:
-    """How surely the reading that agrees most with ``name`` (:func:`reading_agreement`; ties go to the more
-    confident reading) says something else: its confidence times one less its agreement. A sign read "居仔"
-    at confidence 1.0 says 0.5 against the name 鳳仔, where a blurred "居仔" at 0.3 says 0.15, and a reading
-    of the name itself or of a fragment of it ("川" of 川濃) 0: a fragment shows less of the sign, not
-    another name. No reading says nothing (0)."""
-    if not texts or not normalise_reading(name):
+    """How surely the reading closest to ``name`` says something else: its confidence times one less its edit
+    similarity (:func:`closest_reading`), over the readings that are not fragments of the name
+    (:func:`is_fragment`). A sign read "居仔" at confidence 1.0 says 0.5 against the name 鳳仔, where a
+    blurred "居仔" at 0.3 says 0.15 and a reading of the name itself 0. A fragment ("川" of 川濃) shows less of
+    the sign, neither the name nor another one, so it says nothing either way (as the recognizers'
+    ``surplus_text`` leaves fragments out): counted, it said 0.5 against 川濃 at its own sign; taken as agreeing, one "品" would
+    cancel five confident readings "品崇" against 廚品. No reading, or fragments only, say nothing (0)."""
+    whole = [(t, c) for t, c in texts if not is_fragment(t, name)]
+    if not whole or not normalise_reading(name):
         return 0.0
-    agree, conf = max((reading_agreement(t, name), float(c)) for t, c in texts)
-    return max(0.0, min(1.0, conf)) * (1.0 - agree)
+    similar, conf = closest_reading(whole, name)
+    return max(0.0, min(1.0, conf)) * (1.0 - similar)
 
 
 @dataclass(frozen=True)
