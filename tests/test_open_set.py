@@ -50,20 +50,26 @@ def test_a_background_list_file_that_is_empty_or_unreadable_is_refused(tmp_path)
         read_names_file(tmp_path / "missing.txt")
 
 
+class _FakeRenders:
+    """A generator and a spotter for calibration fits without models: a render is a flat image, and the
+    spotter reads it as the name last rendered, at confidence 1."""
+
+    def __init__(self) -> None:
+        self.rendered: list[str] = []
+
+    def render(self, name: str) -> list[np.ndarray]:
+        self.rendered.append(name)
+        return [np.full((20, 60, 3), len(self.rendered) % 255, np.uint8)]
+
+    def describe(self, img: np.ndarray) -> TextEvidence:
+        return TextEvidence(np.zeros(2), None, ((self.rendered[-1], 1.0),))
+
+
 def test_calibration_is_fitted_on_generated_names_only_and_is_monotone():
     """A fake spotter whose evidence is the name itself: the fit sees only names of the list it is given (and
     hard negatives made from them), and the probability rises with the score, the margin and the similarity."""
     listed = [f"Name {k}" for k in range(80)]
-    rendered: list[str] = []
-
-    def render(name):
-        rendered.append(name)
-        return [np.full((20, 60, 3), len(rendered) % 255, np.uint8)]
-
-    queue: list[str] = []
-
-    def describe(img):
-        return TextEvidence(np.zeros(2), None, ((queue[-1], 1.0),))
+    fake = _FakeRenders()
 
     def make_scorer(on_map, background):
         assert not set(on_map) & set(background)
@@ -79,12 +85,8 @@ def test_calibration_is_fitted_on_generated_names_only_and_is_monotone():
 
         return features
 
-    def render_and_remember(name):
-        queue.append(name)
-        return render(name)
-
-    cal = fit_calibration(make_scorer, describe, render_and_remember, listed, background_count=10)
-    made = {n for n in rendered if n not in listed}
+    cal = fit_calibration(make_scorer, fake.describe, fake.render, listed, background_count=10)
+    made = {n for n in fake.rendered if n not in listed}
     assert all(any(n.startswith(m) for m in listed) or any(ord(c) > 0x2E80 for c in n) for n in made)
     assert min(cal.weights[1:]) >= 0 and cal.samples > 0
     grid = np.linspace(0, 1, 11)
@@ -168,14 +170,6 @@ def test_a_calibration_with_the_disagreement_falls_as_the_reading_says_another_n
     """Hard negatives read confidently as themselves: the fit weighs the disagreement <= 0, and a reading of
     another name lowers the probability that a match with the same score and margin is right."""
     listed = [f"Name {k}" for k in range(80)]
-    queue: list[str] = []
-
-    def render(name):
-        queue.append(name)
-        return [np.full((20, 60, 3), len(queue) % 255, np.uint8)]
-
-    def describe(img):
-        return TextEvidence(np.zeros(2), None, ((queue[-1], 1.0),))
 
     def make_scorer(on_map, background):
         def features(evidence):
@@ -189,14 +183,15 @@ def test_a_calibration_with_the_disagreement_falls_as_the_reading_says_another_n
 
         return features
 
-    cal = fit_calibration(make_scorer, describe, render, listed, background_count=10)
+    fake = _FakeRenders()
+    cal = fit_calibration(make_scorer, fake.describe, fake.render, listed, background_count=10)
     assert len(cal.weights) == 5 and min(cal.weights[1:4]) >= 0 and cal.weights[4] < 0
     # fitted after the others, with them held: they are the fit without it, so it can only lower a probability
-    queue.clear()
+    fake = _FakeRenders()
     without = fit_calibration(
         lambda on, bg: lambda ev: {n: f[:3] for n, f in make_scorer(on, bg)(ev).items()},
-        describe,
-        render,
+        fake.describe,
+        fake.render,
         listed,
         background_count=10,
     )
