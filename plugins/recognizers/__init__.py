@@ -116,7 +116,7 @@ class RetrievalRecognizer(Recognizer):
                     repr(p.evidence),
                     repr(p.string_weight),
                     str(p.background),
-                    *(["disagreement after the rest, fragments spared"] if p.reading_disagreement else []),
+                    *(["disagreement after the rest, fragments left out"] if p.reading_disagreement else []),
                     content_digest(path),
                 ],
                 lambda: fit_calibration(
