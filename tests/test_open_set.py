@@ -18,7 +18,7 @@ from sigframe_plugins.recognizers.open_set import (
     camera_like,
     confident_disagreement,
     fit_calibration,
-    is_fragment,
+    fragment_hold,
     read_names_file,
 )
 
@@ -151,19 +151,22 @@ def test_the_disagreement_is_how_surely_the_closest_reading_says_another_name():
     assert confident_disagreement([], "鳳仔") == 0.0  # no reading says nothing
 
 
-def test_a_fragment_of_the_name_says_nothing_against_it():
-    assert is_fragment("川", "川濃")  # the second glyph lost: edit similarity 0.5
+def test_a_fragment_of_the_name_read_alone_says_nothing_against_it():
+    assert fragment_hold("川", "川濃") == 1.0  # the second glyph lost: edit similarity 0.5
     assert confident_disagreement([("川", 0.98), ("川", 0.9)], "川濃") == 0.0
-    assert is_fragment("Circle", "Circle K") and is_fragment("Harbour Mai", "Harbour Mair")
-    assert is_fragment("樂膳坊", "樂膳坊茶餐廳") and not is_fragment("樂脂坊", "樂膳坊茶餐廳")  # 1 misread in 3
+    assert fragment_hold("Circle", "Circle K") == fragment_hold("Harbour Mai", "Harbour Mair") == 1.0
+    assert fragment_hold("樂膳坊", "樂膳坊茶餐廳") == 1.0 and fragment_hold("樂脂坊", "樂膳坊茶餐廳") == 0.0  # 1 in 3
     # as long as the name or longer is no fragment: "楠天軒" is another shop than 楠天
-    assert not is_fragment("楠天軒", "楠天") and not is_fragment("特天", "楠天")
+    assert fragment_hold("楠天軒", "楠天") == fragment_hold("特天", "楠天") == 0.0
     assert confident_disagreement([("特天", 0.7)], "楠天") == pytest.approx(0.35)
     # a short reading the name does not hold still disagrees: "州" is no part of 川濃
-    assert not is_fragment("州", "川濃") and not is_fragment("H Ha", "Harbour Mair")
+    assert fragment_hold("州", "川濃") == fragment_hold("H Ha", "Harbour Mair") == 0.0
     assert confident_disagreement([("州", 0.8)], "川濃") == pytest.approx(0.8)
-    # a fragment beside whole readings of another name cancels nothing: 品崇 is not 廚品
-    assert confident_disagreement([("品崇", 1.0), ("品", 0.9)], "廚品") == pytest.approx(1.0)
+    # junk beside a lone fragment says nothing either: 鳳仔's own sign, read "仔", "于", "DF" (procedural-a)
+    assert confident_disagreement([("仔", 0.89), ("于", 0.64), ("DF", 0.54)], "鳳仔") == 0.0
+    # a piece of a longer reading is no fragment of the name: 居仔 is not 鳳仔, nor 品崇 廚品
+    assert confident_disagreement([("居仔", 1.0), ("仔", 0.9)], "鳳仔") == pytest.approx(0.5)
+    assert confident_disagreement([("品崇", 1.0), ("品", 0.9)], "廚品") == pytest.approx(0.45)
 
 
 def test_a_calibration_with_the_disagreement_falls_as_the_reading_says_another_name():

@@ -52,7 +52,7 @@ class RetrievalRecognizer(Recognizer):
     ``reading_disagreement`` it also falls as the reading closest to the name
     more confidently says another one (a sign read "居仔" at confidence 1.0 is
     not the landmark 鳳仔, however well its glyphs match); a fragment of the
-    name ("川" of 川濃) says nothing either way.
+    name ("川" of 川濃) read alone says nothing against it.
     ``surplus_max`` rejects a name whose sign reads it whole with more text on
     the same line (another shop of the chain).
     """
@@ -81,8 +81,8 @@ class RetrievalRecognizer(Recognizer):
         reading_disagreement: bool = Field(
             False,
             description="calibrated: a fourth feature, how confidently the reading closest to the name says "
-            "another (its confidence times one less its edit similarity; readings that are fragments of the name "
-            "left out), weighed <= 0 by a fit after the other three, with them held, so it only lowers a match's "
+            "another (its confidence times one less its edit similarity; a fragment of the name read alone "
+            "agrees with it), weighed <= 0 by a fit after the other three, with them held, so it only lowers a match's "
             "probability (beyond the paper)",
         )
         surplus_max: float | None = Field(
@@ -118,7 +118,7 @@ class RetrievalRecognizer(Recognizer):
                     repr(p.evidence),
                     repr(p.string_weight),
                     str(p.background),
-                    *(["disagreement after the rest, fragments left out"] if p.reading_disagreement else []),
+                    *(["disagreement after the rest, lone fragments agreeing"] if p.reading_disagreement else []),
                     content_digest(path),
                 ],
                 lambda: fit_calibration(

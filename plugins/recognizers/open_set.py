@@ -73,30 +73,42 @@ def closest_reading(texts: Sequence[tuple[str, float]], name: str) -> tuple[floa
     )
 
 
-def is_fragment(text: str, name: str) -> bool:
-    """Whether a reading is a fragment of ``name`` (both normalised for comparison): shorter than the name and
-    within ``HOLD_MIN`` edit similarity of one of the name's stretches of its length, a fifth misread at most,
-    so a reading of one or two glyphs must be in the name as it is. "川" of the sign 川濃, its second glyph
-    lost to blur or to the view's edge, is one; "州" and "楠天軒" (of 楠天) are not."""
+def fragment_hold(text: str, name: str) -> float:
+    """How well ``name`` holds a reading as a fragment of itself (both normalised for comparison): the best edit
+    similarity of the reading with one of the name's stretches of its length, where the reading is shorter
+    than the name and that is ``HOLD_MIN`` or more (a fifth misread at most, so a reading of one or two glyphs
+    must be in the name as it is); 0 for a reading that is no fragment. "川" of the sign 川濃, its second glyph
+    lost to blur or to the view's edge, is held 1.0; "州" and "楠天軒" (of 楠天) are held 0."""
     t, n = normalise_reading(text), normalise_reading(name)
     if not 0 < len(t) < len(n):
-        return False
-    return any(Levenshtein.normalized_similarity(t, n[i : i + len(t)]) >= HOLD_MIN for i in range(len(n) - len(t) + 1))
+        return 0.0
+    held = max(Levenshtein.normalized_similarity(t, n[i : i + len(t)]) for i in range(len(n) - len(t) + 1))
+    return held if held >= HOLD_MIN else 0.0
 
 
 def confident_disagreement(texts: Sequence[tuple[str, float]], name: str) -> float:
-    """How surely the reading closest to ``name`` says something else: its confidence times one less its edit
-    similarity (:func:`closest_reading`), over the readings that are not fragments of the name
-    (:func:`is_fragment`). A sign read "居仔" at confidence 1.0 says 0.5 against the name 鳳仔, where a
-    blurred "居仔" at 0.3 says 0.15 and a reading of the name itself 0. A fragment ("川" of 川濃) shows less of
-    the sign, neither the name nor another one, so it says nothing either way (as the recognizers'
-    ``surplus_text`` leaves fragments out): counted, it said 0.5 against 川濃 at its own sign; taken as agreeing, one "品" would
-    cancel five confident readings "品崇" against 廚品. No reading, or fragments only, say nothing (0)."""
-    whole = [(t, c) for t, c in texts if not is_fragment(t, name)]
-    if not whole or not normalise_reading(name):
+    """How surely the reading that agrees most with ``name`` (ties go to the more confident one) says something
+    else: its confidence times one less its agreement. A reading agrees as far as its edit similarity with the
+    name, or, if it is a fragment of the name (:func:`fragment_hold`) and no piece of a longer reading of the
+    same sign, as far as the name holds it. A sign read "居仔" at confidence 1.0 says 0.5 against the name
+    鳳仔, where a blurred "居仔" at 0.3 says 0.15 and a reading of the name itself 0. A sign read "川" alone
+    says nothing against 川濃 (a fragment shows less of the sign, not another name: counted at its edit
+    similarity, it said 0.5 against 川濃 at its own sign), but "品" beside "品崇" is a piece of that reading,
+    and says 0.5 against 廚品 as before (a fragment left out instead let junk readings of a landmark's sign,
+    "于" beside "仔" for 鳳仔, say more). No reading says nothing (0)."""
+    target = normalise_reading(name)
+    if not texts or not target:
         return 0.0
-    similar, conf = closest_reading(whole, name)
-    return max(0.0, min(1.0, conf)) * (1.0 - similar)
+    readings = [(normalise_reading(t), max(0.0, min(1.0, float(c)))) for t, c in texts]
+
+    def agreement(text: str) -> float:
+        similar = Levenshtein.normalized_similarity(text, target)
+        if any(len(other) > len(text) and text in other for other, _ in readings):
+            return similar
+        return max(similar, fragment_hold(text, target))
+
+    agree, conf = max((agreement(t), c) for t, c in readings)
+    return conf * (1.0 - agree)
 
 
 @dataclass(frozen=True)
