@@ -93,9 +93,9 @@ def confident_disagreement(texts: Sequence[tuple[str, float]], name: str) -> flo
     same sign, as far as the name holds it. A sign read "居仔" at confidence 1.0 says 0.5 against the name
     鳳仔, where a blurred "居仔" at 0.3 says 0.15 and a reading of the name itself 0. A sign read "川" alone
     says nothing against 川濃 (a fragment shows less of the sign, not another name: counted at its edit
-    similarity, it said 0.5 against 川濃 at its own sign), but "品" beside "品崇" is a piece of that reading,
-    and says 0.5 against 廚品 as before (a fragment left out instead let junk readings of a landmark's sign,
-    "于" beside "仔" for 鳳仔, say more). No reading says nothing (0)."""
+    similarity, it said 0.5 against 川濃 at its own sign), but "品" beside "品崇" is a piece of that reading
+    and agrees with 廚品 at its edit similarity, 0.5, as before (a fragment left out instead let junk readings
+    of a landmark's sign, "于" beside "仔" for 鳳仔, say more). No reading says nothing (0)."""
     target = normalise_reading(name)
     if not texts or not target:
         return 0.0
