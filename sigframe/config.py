@@ -196,6 +196,14 @@ class RunSection(BaseModel):
         description="how far a recognised sign's position is taken to be from where the venue map's "
         "distorted similarity puts it (the floor of the fit's rms in subgoal_max_std_m)",
     )
+    recognition_min_views: int = Field(
+        1,
+        ge=1,
+        le=100,
+        description="a text instance names a landmark (Eq. 1) only once it was seen in this many frames: a "
+        "track is confirmed before it is believed, so one glimpse of a fragment, split from the rest of its "
+        "sign until the bank's next merge, cannot ground a landmark (beyond the paper; 1: every view counts)",
+    )
     switch_margin: float = Field(1.0, ge=0, le=100, description="a new goal must beat the current one by this utility")
     safety_margin_m: float = Field(
         0.25, ge=0, le=2, description="paths keep this much more than the robot radius from walls"

@@ -176,6 +176,12 @@ class TextInstance:
     crop_jpeg: bytes | None = None  # the image of that largest view, JPEG: the bank grows with the venue's text
     best_score: float | None = None  # highest recognition score this instance got (s_v of its viewpoint)
     best_name: str | None = None  # the landmark name that score was for
+    seen_at: set[float] = field(default_factory=set)  # times of the frames it was seen in (views, not regions)
+
+    @property
+    def views(self) -> int:
+        """How many frames this text was seen in (at least one: an instance is made from a view)."""
+        return max(1, len(self.seen_at))
 
     def note_match(self, name: str, score: float) -> None:
         """Keep the best (name, score) any recognition gave this instance."""
@@ -212,6 +218,7 @@ class TextInstance:
         self.n = total
         self.texts.extend(other.texts)
         self.texts = sorted(self.texts, key=lambda t: -t[1])[:20]
+        self.seen_at |= other.seen_at
         self.first_seen = min(self.first_seen, other.first_seen)
         self.last_seen = max(self.last_seen, other.last_seen)
         if other.best_region_px > self.best_region_px:

@@ -1961,6 +1961,37 @@ def test_a_better_view_of_another_sign_moves_a_landmark_and_says_so():
     assert [r.instance_id for r in agent.recognitions] == [0, 1]
 
 
+def test_text_seen_in_one_frame_names_no_landmark_until_seen_in_another():
+    """run.recognition_min_views: at the scene2 mall one view of the first character of an off-map shop's
+    sign, a fresh instance not yet merged with the rest of its sign, named the landmark 泰潮 at 0.564."""
+    from types import SimpleNamespace
+
+    from sigframe.signage import Match, SignageMap, TextInstance
+
+    venue, route, venue_xy = _line_venue()
+    agent = _bare_agent(venue, route, venue_xy, unrestricted_accept=None, candidate_radius_m=None)
+    agent.run = agent.run.model_copy(update={"recognition_min_views": 2})
+    agent.parts.recognizer = SimpleNamespace(
+        params=SimpleNamespace(h=4, gamma_recall=0.5), rank=lambda ev, cands: [Match("shop1", 0.9)]
+    )
+    agent.signage, agent._rejected, agent.recognitions = SignageMap(), set(), []
+    agent.id_of_name = {lm.name: lm.id for lm in venue.landmarks}
+
+    def view(k, t):
+        inst = TextInstance(k, np.array([12.0, 5.0, 2.5]), np.ones(2), None, seen_at={t})
+        inst.evidence = lambda: SimpleNamespace(id=k)
+        return inst
+
+    sign = view(0, 10.0)
+    assert agent._recognise(sign, 10.0) is None and not agent.signage.entries
+    assert (sign.best_name, sign.best_score) == ("shop1", 0.9)  # still a candidate for a closer look
+    sign.absorb(view(1, 10.0))  # another region of the same frame
+    assert sign.views == 1 and agent._recognise(sign, 10.0) is None
+    sign.absorb(view(2, 11.0))
+    assert sign.views == 2 and agent._recognise(sign, 11.0).name == "shop1"
+    assert agent.signage.entries["shop1"].instance_id == 0
+
+
 def test_the_scorer_counts_a_landmark_by_where_the_agent_ends_holding_it():
     from types import SimpleNamespace
 

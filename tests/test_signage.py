@@ -253,14 +253,18 @@ def test_fusion_merges_two_views_of_one_sign_and_keeps_two_signs_apart():
     fusion.integrate([a], _obs(5.0, t=0.0))
     # the same sign from a slightly different view: similar feature, same place
     fusion.integrate([_region(330, 240, [1, 0.15, 0.05])], _obs(5.0, t=1.0))
-    assert len(fusion.instances) == 1 and fusion.instances[0].n == 2
+    assert len(fusion.instances) == 1 and fusion.instances[0].n == 2 and fusion.instances[0].views == 2
+    # two regions of one frame are one view (the camera's image and a wall seen askew, rectified)
+    fusion.integrate([_region(320, 240, [1, 0.1, 0]), _region(325, 240, [1, 0.12, 0])], _obs(5.0, t=1.0))
+    assert fusion.instances[0].n == 4 and fusion.instances[0].views == 2
     # a different sign: another feature at about the same place
     fusion.integrate([_region(320, 240, [0, 1, 0])], _obs(5.0, t=2.0))
     # and the same feature 6 m further (beyond gamma_d = 3 m)
     fusion.integrate([_region(320, 240, [1, 0.1, 0])], _obs(11.0, t=3.0))
     assert len(fusion.instances) == 3
     inst = max(fusion.instances, key=lambda i: i.n)
-    assert inst.centroid == pytest.approx([5.0, -0.08, 0.0], abs=0.2)  # 5 m ahead of the camera
+    assert inst.centroid == pytest.approx([5.0, -0.08, 0.0], abs=0.2)
+    assert sorted(i.views for i in fusion.instances) == [1, 1, 2]  # 5 m ahead of the camera
     single = REG.build("fusion", "single-view")
     single.integrate([a], _obs(5.0))
     single.integrate([a], _obs(5.0, t=1))

@@ -68,6 +68,7 @@ def _instance(k: int, region: TextRegion, centre: np.ndarray, obs: Observation, 
         obs.t,
         region.area,
         encode_crop(region.crop) if keep_crop else None,
+        seen_at={obs.t},
     )
 
 

@@ -240,7 +240,7 @@ class SignageAgent:
             return None
         top = ranked[0]
         inst.note_match(top.name, top.score)
-        if top.score < gamma or (top.name, inst.id) in self._rejected:
+        if top.score < gamma or (top.name, inst.id) in self._rejected or inst.views < self.run.recognition_min_views:
             return None
         lid = self.id_of_name[top.name]
         before = self.signage.entries.get(top.name)
