@@ -1992,6 +1992,36 @@ def test_text_seen_in_one_frame_names_no_landmark_until_seen_in_another():
     assert agent.signage.entries["shop1"].instance_id == 0
 
 
+def test_a_weak_reading_of_a_landmark_outside_eq1s_candidates_can_still_ask_for_a_closer_look():
+    """run.viewpoint_scores all_landmarks: at procedural-a the true sign of 鳳仔, read weakly (0.305) once the
+    route had gone on past it, got no viewpoint until no frontier was left (962 s): its s_v was its match
+    among the h-hop candidates, which 鳳仔 was not one of."""
+    from types import SimpleNamespace
+
+    from sigframe.signage import Match, SignageMap, TextInstance
+
+    venue, route, venue_xy = _line_venue()
+    wide = [Match("shop4", 0.35), Match("shop3", 0.3), Match("shop1", 0.1)]  # shop4: found elsewhere
+
+    def rank(evidence, candidates):
+        return [m for m in wide if candidates is None or m.name in candidates]
+
+    def s_v(**run):
+        agent = _bare_agent(venue, route, venue_xy, unrestricted_accept=None, candidate_radius_m=None, **run)
+        agent.parts.recognizer = SimpleNamespace(params=SimpleNamespace(h=1, gamma_recall=0.5), rank=rank)
+        agent.signage, agent._rejected, agent.recognitions = SignageMap(), set(), []
+        agent.id_of_name = {lm.name: lm.id for lm in venue.landmarks}
+        agent.signage.update("shop4", TextInstance(9, np.array([40.0, 0.0, 2.5]), np.ones(2), None), 0.9, 1.0)
+        agent.last_id = "L0"  # Eq. 1's candidates: shop0 and shop1
+        inst = TextInstance(0, np.array([30.0, 5.0, 2.5]), np.ones(2), None, seen_at={10.0})
+        inst.evidence = lambda: SimpleNamespace(id=0)
+        assert agent._recognise(inst, 10.0) is None  # nothing passes gamma_recall either way
+        return inst.best_name, inst.best_score
+
+    assert s_v() == ("shop1", 0.1)  # the paper: its best candidate, under viewpoint_min_score
+    assert s_v(viewpoint_scores="all_landmarks") == ("shop3", 0.3)  # the best landmark not found yet
+
+
 def test_the_scorer_counts_a_landmark_by_where_the_agent_ends_holding_it():
     from types import SimpleNamespace
 

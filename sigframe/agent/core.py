@@ -228,19 +228,24 @@ class SignageAgent:
     def _recognise(self, inst: TextInstance, t: float) -> Recognition | None:
         """Eq. 1 for one touched instance; a Recognition when it names a landmark for the first time."""
         recognizer, gamma = self.parts.recognizer, self.parts.recognizer.params.gamma_recall
+        run = self.run
         cands = self._candidates(inst.centroid)
         ranked = recognizer.rank(inst.evidence(), cands)
-        if cands is not None and self.run.unrestricted_accept is not None and (not ranked or ranked[0].score < gamma):
-            # Eq. 1 restricts to h-hop neighbours; a very strong match outside them
-            # is still taken, so one missed sign cannot cut the route (beyond the paper)
+        accept_wide, note_wide = run.unrestricted_accept is not None, run.viewpoint_scores == "all_landmarks"
+        if cands is not None and (accept_wide or note_wide) and (not ranked or ranked[0].score < gamma):
             wide = recognizer.rank(inst.evidence(), None)
-            if wide and wide[0].score >= self.run.unrestricted_accept:
+            unfound = next((m for m in wide if m.name not in self.signage.entries), None) if note_wide else None
+            if unfound is not None:  # s_v: a closer look may read there a landmark the map puts elsewhere
+                inst.note_match(unfound.name, unfound.score)
+            if wide and accept_wide and wide[0].score >= run.unrestricted_accept:
+                # Eq. 1 restricts to h-hop neighbours; a very strong match outside them
+                # is still taken, so one missed sign cannot cut the route (beyond the paper)
                 ranked = wide
         if not ranked:
             return None
         top = ranked[0]
         inst.note_match(top.name, top.score)
-        if top.score < gamma or (top.name, inst.id) in self._rejected or inst.views < self.run.recognition_min_views:
+        if top.score < gamma or (top.name, inst.id) in self._rejected or inst.views < run.recognition_min_views:
             return None
         lid = self.id_of_name[top.name]
         before = self.signage.entries.get(top.name)
