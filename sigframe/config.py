@@ -26,6 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 from .errors import ConfigError
 from .rectify import WallViewParams
 from .registry import ComponentInfo, ComponentRegistry, Kind, Params, default_registry
+from .signage import VIEWS_KEPT
 from .types import RobotSpec
 
 
@@ -208,7 +209,7 @@ class RunSection(BaseModel):
     recognition_min_views: int = Field(
         1,
         ge=1,
-        le=100,
+        le=VIEWS_KEPT,
         description="a text instance names a landmark (Eq. 1) only once it was seen in this many frames: a "
         "track is confirmed before it is believed, so one glimpse of a fragment, split from the rest of its "
         "sign until the bank's next merge, cannot ground a landmark (beyond the paper; 1: every view counts)",

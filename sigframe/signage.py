@@ -159,6 +159,9 @@ def candidate_names(graph: nx.Graph, last_landmark: str | None, h: int) -> set[s
 # ---------------------------------------------------------------- 3D text instances
 
 
+VIEWS_KEPT = 100  # TextInstance.views counts frames up to this, the most run.recognition_min_views can ask
+
+
 @dataclass
 class TextInstance:
     """R^3D_j of the text bank: merged 3D text regions and their mean feature (Eq. 2)."""
@@ -176,11 +179,14 @@ class TextInstance:
     crop_jpeg: bytes | None = None  # the image of that largest view, JPEG: the bank grows with the venue's text
     best_score: float | None = None  # highest recognition score this instance got (s_v of its viewpoint)
     best_name: str | None = None  # the landmark name that score was for
-    seen_at: set[float] = field(default_factory=set)  # times of the frames it was seen in (views, not regions)
+    # times of the frames it was seen in (views, not regions), kept up to VIEWS_KEPT: a sign read for an hour
+    # must not grow the bank
+    seen_at: set[float] = field(default_factory=set)
 
     @property
     def views(self) -> int:
-        """How many frames this text was seen in (at least one: an instance is made from a view)."""
+        """How many frames this text was seen in, up to about VIEWS_KEPT (at least one: an instance is made from
+        a view)."""
         return max(1, len(self.seen_at))
 
     def note_match(self, name: str, score: float) -> None:
@@ -218,7 +224,8 @@ class TextInstance:
         self.n = total
         self.texts.extend(other.texts)
         self.texts = sorted(self.texts, key=lambda t: -t[1])[:20]
-        self.seen_at |= other.seen_at
+        if len(self.seen_at) < VIEWS_KEPT:
+            self.seen_at |= other.seen_at
         self.first_seen = min(self.first_seen, other.first_seen)
         self.last_seen = max(self.last_seen, other.last_seen)
         if other.best_region_px > self.best_region_px:

@@ -263,8 +263,14 @@ def test_fusion_merges_two_views_of_one_sign_and_keeps_two_signs_apart():
     fusion.integrate([_region(320, 240, [1, 0.1, 0])], _obs(11.0, t=3.0))
     assert len(fusion.instances) == 3
     inst = max(fusion.instances, key=lambda i: i.n)
-    assert inst.centroid == pytest.approx([5.0, -0.08, 0.0], abs=0.2)
-    assert sorted(i.views for i in fusion.instances) == [1, 1, 2]  # 5 m ahead of the camera
+    assert inst.centroid == pytest.approx([5.0, -0.08, 0.0], abs=0.2)  # 5 m ahead of the camera
+    assert sorted(i.views for i in fusion.instances) == [1, 1, 2]
+    # the frames a sign was seen in are counted up to VIEWS_KEPT: a sign read for an hour does not grow the bank
+    from sigframe.signage import VIEWS_KEPT, TextInstance
+
+    long_read = TextInstance(9, np.zeros(3), np.ones(3), None, seen_at={float(t) for t in range(VIEWS_KEPT)})
+    long_read.absorb(TextInstance(10, np.zeros(3), np.ones(3), None, seen_at={1e6}))
+    assert long_read.views == VIEWS_KEPT
     single = REG.build("fusion", "single-view")
     single.integrate([a], _obs(5.0))
     single.integrate([a], _obs(5.0, t=1))
