@@ -60,12 +60,12 @@ class RunSection(BaseModel):
     viewpoint_min_score: float = Field(0.5, ge=-1, le=1, description="text instances scoring this much get a viewpoint")
     viewpoint_scores: Literal["candidates", "all_landmarks"] = Field(
         "candidates",
-        description="the recognition score a text instance's viewpoint carries (s_v of Eq. 4): its best match "
-        "among Eq. 1's candidates (the h-hop neighbours of the last landmark, and those the aligned map puts "
-        "near it: the paper), or, when none of those passes gamma_recall, its best match among the venue map's "
-        "landmarks not found yet, so that a weak reading of a landmark the "
-        "distorted map puts elsewhere still asks for a closer look (beyond the paper; only what Eq. 1 accepts "
-        "is recognised either way)",
+        description="the recognition score a text instance's viewpoint carries (s_v of Eq. 4): 'candidates', its "
+        "best match among Eq. 1's candidates (the h-hop neighbours of the last landmark and those the aligned map "
+        "puts near it: the paper); 'all_landmarks', when none of those passes gamma_recall, its best match among "
+        "the venue map's landmarks not found yet too, so that a weak reading of a landmark the distorted map "
+        "puts elsewhere still asks for a closer look (beyond the paper; only what Eq. 1 accepts is recognised "
+        "either way)",
     )
     viewpoint_facing: Literal["view", "facade"] = Field(
         "view",
