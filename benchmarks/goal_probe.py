@@ -13,14 +13,11 @@ for a closer look (a landmark found long after its sign was first seen) is trace
 
 from __future__ import annotations
 
-import argparse
 import math
-from pathlib import Path
 
 import numpy as np
+from recognition_probe import run_probe  # beside this file: the probes share their command line
 
-from sigframe.cli import load_method_config
-from sigframe.episode import Episode
 from sigframe.hookspecs import hookimpl
 
 
@@ -63,25 +60,5 @@ class GoalProbe:
             episode.request_stop("probe")
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("config", type=Path, help="an episode config (a venue of examples/open-world/)")
-    ap.add_argument("--name", required=True, help="the venue map's name whose candidates to follow")
-    ap.add_argument("--method", default=None, help="a method preset (sigframe methods)")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--start", type=int, default=0, help="environment.params.robot.start_choice")
-    ap.add_argument("--from", dest="start_s", type=float, default=0.0, help="simulated s to start printing")
-    ap.add_argument("--to", dest="stop_s", type=float, required=True, help="simulated s to stop the episode")
-    ap.add_argument("--set", dest="overrides", action="append", default=[], help="KEY=VALUE config override")
-    args = ap.parse_args(argv)
-    overrides = (f"run.seed={args.seed}", f"environment.params.robot.start_choice={args.start}", *args.overrides)
-    cfg = load_method_config(args.config, args.method, overrides)
-    episode = Episode(cfg, [GoalProbe(args.name, args.start_s, args.stop_s)])
-    try:
-        episode.run()
-    finally:
-        episode.close()
-
-
 if __name__ == "__main__":
-    main()
+    run_probe(__doc__, GoalProbe)

@@ -55,8 +55,10 @@ class RecognitionProbe:
             episode.request_stop("probe")
 
 
-def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def run_probe(doc: str, make_probe, argv: list[str] | None = None) -> None:
+    """The probes' command line: run the episode of CONFIG as a method, seed and start, with the episode plugin
+    ``make_probe(name, from_s, to_s)`` watching it (benchmarks/goal_probe.py shares it)."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
     ap.add_argument("config", type=Path, help="an episode config (a venue of examples/open-world/)")
     ap.add_argument("--name", required=True, help="the venue map's name to follow")
     ap.add_argument("--method", default=None, help="a method preset (sigframe methods)")
@@ -68,7 +70,7 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     overrides = (f"run.seed={args.seed}", f"environment.params.robot.start_choice={args.start}", *args.overrides)
     cfg = load_method_config(args.config, args.method, overrides)
-    episode = Episode(cfg, [RecognitionProbe(args.name, args.start_s, args.stop_s)])
+    episode = Episode(cfg, [make_probe(args.name, args.start_s, args.stop_s)])
     try:
         episode.run()
     finally:
@@ -76,4 +78,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_probe(__doc__, RecognitionProbe)
