@@ -1994,8 +1994,8 @@ def test_text_seen_in_one_frame_names_no_landmark_until_seen_in_another():
 
 def test_a_weak_reading_of_a_landmark_outside_eq1s_candidates_can_still_ask_for_a_closer_look():
     """run.viewpoint_scores all_landmarks: at procedural-a the true sign of 鳳仔, read weakly (0.305) once the
-    route had gone on past it, got no viewpoint until no frontier was left (962 s): its s_v was its match
-    among the h-hop candidates, which 鳳仔 was not one of."""
+    route had gone on past it, got no viewpoint until one frontier was left (962 s): its s_v was its match
+    among Eq. 1's candidates, which 鳳仔 was not one of."""
     from types import SimpleNamespace
 
     from sigframe.signage import Match, SignageMap, TextInstance
