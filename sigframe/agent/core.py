@@ -230,10 +230,11 @@ class SignageAgent:
         recognizer, gamma = self.parts.recognizer, self.parts.recognizer.params.gamma_recall
         run = self.run
         cands = self._candidates(inst.centroid)
-        ranked = recognizer.rank(inst.evidence(), cands)
+        evidence = inst.evidence()  # decodes the instance's crop: once for both rankings
+        ranked = recognizer.rank(evidence, cands)
         accept_wide, note_wide = run.unrestricted_accept is not None, run.viewpoint_scores == "all_landmarks"
         if cands is not None and (accept_wide or note_wide) and (not ranked or ranked[0].score < gamma):
-            wide = recognizer.rank(inst.evidence(), None)
+            wide = recognizer.rank(evidence, None)
             unfound = next((m for m in wide if m.name not in self.signage.entries), None) if note_wide else None
             if unfound is not None:  # s_v: a closer look may read there a landmark the map puts elsewhere
                 inst.note_match(unfound.name, unfound.score)
