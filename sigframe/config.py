@@ -58,14 +58,16 @@ class RunSection(BaseModel):
     replan_s: float = Field(2.0, gt=0, le=60, description="fixed replanning period (paper: a fixed replan rate)")
     viewpoint_distance_m: float = Field(3.0, gt=0, le=20, description="viewpoints stand this far in front of a sign")
     viewpoint_min_score: float = Field(0.5, ge=-1, le=1, description="text instances scoring this much get a viewpoint")
-    viewpoint_scores: Literal["candidates", "all_landmarks"] = Field(
+    viewpoint_scores: Literal["candidates", "all_landmarks", "placed_near"] = Field(
         "candidates",
         description="the recognition score a text instance's viewpoint carries (s_v of Eq. 4): 'candidates', its "
         "best match among Eq. 1's candidates (the h-hop neighbours of the last landmark and those the aligned map "
         "puts near it: the paper); 'all_landmarks', when none of those passes gamma_recall, its best match among "
         "the venue map's landmarks not found yet too, so that a weak reading of a landmark the distorted map "
-        "puts elsewhere still asks for a closer look (beyond the paper; only what Eq. 1 accepts is recognised "
-        "either way)",
+        "puts elsewhere still asks for a closer look; 'placed_near', the same among the landmarks not found "
+        "that the aligned venue map puts within control.unfound_place_sigmas standard deviations of the sign "
+        "(the best of many names' matches is no probability of one; where the map puts a name is evidence) "
+        "(beyond the paper; only what Eq. 1 accepts is recognised either way)",
     )
     viewpoint_facing: Literal["view", "facade"] = Field(
         "view",
@@ -316,6 +318,14 @@ class ControlSection(BaseModel):
         "1 + this x exp(-d^2 / 2 sigma^2), d: its distance to where the aligned venue map puts a landmark not "
         "found yet, sigma: that place's standard deviation (at least subgoal_seen_radius_m): the venue map "
         "says which walls to look at first",
+    )
+    unfound_place_sigmas: float = Field(
+        2.0,
+        gt=0,
+        le=10,
+        description="run.viewpoint_scores 'placed_near': a sign's match with a landmark not found yet counts when "
+        "the sign is within this many standard deviations (at least subgoal_seen_radius_m each) of where the "
+        "aligned venue map puts the landmark",
     )
     subgoal_seen_radius_m: float = Field(
         5.0,

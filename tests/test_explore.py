@@ -1995,19 +1995,27 @@ def test_text_seen_in_one_frame_names_no_landmark_until_seen_in_another():
 def test_a_weak_reading_of_a_landmark_outside_eq1s_candidates_can_still_ask_for_a_closer_look():
     """run.viewpoint_scores all_landmarks: at procedural-a the true sign of 鳳仔, read weakly (0.305) once the
     route had gone on past it, got no viewpoint until one frontier was left (962 s): its s_v was its match
-    among Eq. 1's candidates, which 鳳仔 was not one of."""
+    among Eq. 1's candidates, which 鳳仔 was not one of. With placed_near only the landmarks the aligned map
+    puts near the sign count: off-map signs matching one of many names weakly sent the robot to 37 of them at
+    procedural-b."""
     from types import SimpleNamespace
 
     from sigframe.signage import Match, SignageMap, TextInstance
 
     venue, route, venue_xy = _line_venue()
-    wide = [Match("shop4", 0.35), Match("shop3", 0.3), Match("shop1", 0.1)]  # shop4: found elsewhere
+    # shop4: found elsewhere; the sign at (30, 5) is 5 m from shop3's predicted place, 11 m from shop2's
+    wide = [Match("shop4", 0.35), Match("shop2", 0.3), Match("shop3", 0.25), Match("shop1", 0.1)]
 
     def rank(evidence, candidates):
         return [m for m in wide if candidates is None or m.name in candidates]
 
-    def s_v(**run):
+    def s_v(aligned=False, sigmas=2.0, **run):
+        from sigframe.config import ControlSection
+
         agent = _bare_agent(venue, route, venue_xy, unrestricted_accept=None, candidate_radius_m=None, **run)
+        agent.control = ControlSection(unfound_place_sigmas=sigmas)
+        if aligned:  # 100 map units = 10 m, known exactly: each place's std is the 5 m floor
+            agent.alignment = Similarity2D(0.1, 0.0, (0.0, 0.0), covariance=np.zeros((4, 4)))
         agent.parts.recognizer = SimpleNamespace(params=SimpleNamespace(h=1, gamma_recall=0.5), rank=rank)
         agent.signage, agent._rejected, agent.recognitions = SignageMap(), set(), []
         agent.id_of_name = {lm.name: lm.id for lm in venue.landmarks}
@@ -2019,7 +2027,11 @@ def test_a_weak_reading_of_a_landmark_outside_eq1s_candidates_can_still_ask_for_
         return inst.best_name, inst.best_score
 
     assert s_v() == ("shop1", 0.1)  # the paper: its best candidate, under viewpoint_min_score
-    assert s_v(viewpoint_scores="all_landmarks") == ("shop3", 0.3)  # the best landmark not found yet
+    assert s_v(viewpoint_scores="all_landmarks") == ("shop2", 0.3)  # the best landmark not found yet
+    # within 2 sigma (10 m) of its predicted place: shop3, not shop2; nothing is placed before the alignment
+    assert s_v(aligned=True, viewpoint_scores="placed_near") == ("shop3", 0.25)
+    assert s_v(aligned=True, viewpoint_scores="placed_near", sigmas=3.0) == ("shop2", 0.3)
+    assert s_v(viewpoint_scores="placed_near") == ("shop1", 0.1)
 
 
 def test_the_scorer_counts_a_landmark_by_where_the_agent_ends_holding_it():

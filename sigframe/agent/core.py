@@ -232,10 +232,10 @@ class SignageAgent:
         cands = self._candidates(inst.centroid)
         evidence = inst.evidence()  # decodes the instance's crop: once for both rankings
         ranked = recognizer.rank(evidence, cands)
-        accept_wide, note_wide = run.unrestricted_accept is not None, run.viewpoint_scores == "all_landmarks"
+        accept_wide, note_wide = run.unrestricted_accept is not None, run.viewpoint_scores != "candidates"
         if cands is not None and (accept_wide or note_wide) and (not ranked or ranked[0].score < gamma):
             wide = recognizer.rank(evidence, None)
-            unfound = next((m for m in wide if m.name not in self.signage.entries), None) if note_wide else None
+            unfound = next((m for m in wide if self._may_be_unfound_sign(m.name, inst)), None) if note_wide else None
             if unfound is not None:  # s_v: a closer look may read there a landmark the map puts elsewhere
                 inst.note_match(unfound.name, unfound.score)
             if wide and accept_wide and wide[0].score >= run.unrestricted_accept:
@@ -264,6 +264,20 @@ class SignageAgent:
         else:
             log.info("t=%.1f recognised %s (%.2f)", t, top.name, top.score)
         return recognition
+
+    def _may_be_unfound_sign(self, name: str, inst: TextInstance) -> bool:
+        """``inst``'s sign may be that of landmark ``name``, not found yet, for its viewpoint's s_v
+        (run.viewpoint_scores): anywhere, or only within control.unfound_place_sigmas standard deviations of
+        where the aligned venue map puts it (nowhere before the map is aligned)."""
+        if name in self.signage.entries:
+            return False
+        if self.run.viewpoint_scores == "all_landmarks":
+            return True
+        place = self._unfound_place(self.id_of_name[name])
+        if place is None:
+            return False
+        xy, std = place
+        return float(np.linalg.norm(np.asarray(inst.centroid[:2]) - xy)) <= self.control.unfound_place_sigmas * std
 
     def _candidates(self, centroid) -> set[str] | None:
         """NN(G, tau_{t-1}, h) of Eq. 1, plus the landmarks the aligned venue map puts near the sign."""
@@ -356,15 +370,16 @@ class SignageAgent:
     def _unfound_places(self) -> list[tuple[np.ndarray, float]]:
         """Where the aligned venue map puts each landmark not found yet, and how uncertainly (m; at least
         control.subgoal_seen_radius_m); none before the map is aligned."""
+        anchors = self.anchors
+        return [place for lid in self.venue_xy if lid not in anchors and (place := self._unfound_place(lid))]
+
+    def _unfound_place(self, lid: str) -> tuple[np.ndarray, float] | None:
+        """Where the aligned venue map puts landmark ``lid`` and its standard deviation (m; at least
+        control.subgoal_seen_radius_m); None before the map is aligned."""
         T = self.alignment
         if T is None:
-            return []
-        floor, anchors = self.control.subgoal_seen_radius_m, self.anchors
-        return [
-            (T.place(self.venue_xy[lid])[0], max(floor, self._position_std(T, lid)))
-            for lid in self.venue_xy
-            if lid not in anchors
-        ]
+            return None
+        return T.place(self.venue_xy[lid])[0], max(self.control.subgoal_seen_radius_m, self._position_std(T, lid))
 
     # ------------------------------------------------------------ the venue map in the world (IV-C)
 
