@@ -160,8 +160,15 @@ class _Scorer:
     def __init__(self, pool: PriorPool, background: PriorPool | None, params: RetrievalRecognizer.Params) -> None:
         self.pool, self.background, self.params = pool, background, params
 
-    def scores(self, pool: PriorPool, evidence: TextEvidence, names: Sequence[str] | None = None) -> dict[str, float]:
-        """Raw scores of ``names`` (default: every name of ``pool``)."""
+    def scores(
+        self,
+        pool: PriorPool,
+        evidence: TextEvidence,
+        names: Sequence[str] | None = None,
+        strings: dict[str, float] | None = None,
+    ) -> dict[str, float]:
+        """Raw scores of ``names`` (default: every name of ``pool``); ``strings``: their edit similarities with
+        the readings, where the caller has them."""
         p = self.params
         out = {}
         for name in pool.entries if names is None else names:
@@ -173,7 +180,8 @@ class _Scorer:
                 chars = float(np.max(entry.char_probs @ evidence.char_probs))
                 s = chars if p.evidence == "chars" else 0.5 * (visual + chars)
             if p.string_weight > 0:
-                s = (1 - p.string_weight) * s + p.string_weight * _string_similarity(evidence, name)
+                similar = strings[name] if strings is not None else _string_similarity(evidence, name)
+                s = (1 - p.string_weight) * s + p.string_weight * similar
             out[name] = s
         return out
 
@@ -183,7 +191,8 @@ class _Scorer:
     def features(self, evidence: TextEvidence) -> dict[str, tuple[float, ...]]:
         """Per map name: (s, s - the best other map or background name, edit similarity of the reading), and
         with ``reading_disagreement`` the reading's :func:`confident_disagreement` with the name."""
-        raw = self.scores(self.pool, evidence)
+        strings = {name: _string_similarity(evidence, name) for name in self.pool.entries}
+        raw = self.scores(self.pool, evidence, strings=strings)
         best = max(raw, key=raw.get)
         runner_up = max((s for n, s in raw.items() if n != best), default=-1.0)
         background = self.best_background(evidence)
@@ -192,7 +201,7 @@ class _Scorer:
             name: (
                 s,
                 s - max(runner_up if name == best else raw[best], background),
-                _string_similarity(evidence, name),
+                strings[name],
                 *((confident_disagreement(evidence.texts, name),) if disagree else ()),
             )
             for name, s in raw.items()
