@@ -79,7 +79,11 @@ def fragment_hold(text: str, name: str) -> float:
     than the name and that is ``HOLD_MIN`` or more (a fifth misread at most, so a reading of one or two glyphs
     must be in the name as it is); 0 for a reading that is no fragment. "川" of the sign 川濃, its second glyph
     lost to blur or to the view's edge, is held 1.0; "州" and "楠天軒" (of 楠天) are held 0."""
-    t, n = normalise_reading(text), normalise_reading(name)
+    return _held(normalise_reading(text), normalise_reading(name))
+
+
+def _held(t: str, n: str) -> float:
+    """:func:`fragment_hold` of a reading and a name already normalised."""
     if not 0 < len(t) < len(n):
         return 0.0
     held = max(Levenshtein.normalized_similarity(t, n[i : i + len(t)]) for i in range(len(n) - len(t) + 1))
@@ -105,7 +109,7 @@ def confident_disagreement(texts: Sequence[tuple[str, float]], name: str) -> flo
         similar = Levenshtein.normalized_similarity(text, target)
         if any(len(other) > len(text) and text in other for other, _ in readings):
             return similar
-        return max(similar, fragment_hold(text, target))
+        return max(similar, _held(text, target))
 
     agree, conf = max((agreement(t), c) for t, c in readings)
     return conf * (1.0 - agree)
