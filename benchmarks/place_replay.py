@@ -27,6 +27,7 @@ from sigframe.components import Kind
 from sigframe.config import load_config
 from sigframe.episode import Episode
 from sigframe.errors import InputError
+from sigframe.truth import require_truth
 
 
 def found_by(recognitions: list[dict], t: float) -> tuple[list[str], list[list[float]]]:
@@ -50,14 +51,12 @@ def replay(folder: Path, name: str) -> list[str]:
             raise InputError(f"{folder}: no {needed}: not a finished episode folder")
     cfg = load_config(folder / "config.resolved.yaml", [])
     recognitions = json.loads((folder / "trajectory.json").read_text(encoding="utf-8"))["recognitions"]
-    episode = Episode(cfg)
+    episode = Episode(cfg)  # for its venue map: the config's venue section where it has one, else the world's
     try:
         venue = episode.venue_map()
-        truth = episode.truth.truth() if episode.truth is not None else None
+        truth = require_truth(episode.env, "the place replay").truth()
     finally:
         episode.env.close()
-    if truth is None:
-        raise InputError(f"{folder}: its environment has no ground truth to compare the places with")
     names = {lm.name for lm in venue.landmarks}
     if name not in names:
         raise InputError(f"{name!r} is no landmark of the venue map of {folder} (it has: {', '.join(sorted(names))})")
