@@ -118,6 +118,15 @@ class RunSection(BaseModel):
         "over as by subgoal_patience_s: one the robot cannot get near or cannot read does not hold the search "
         "(beyond the paper; null: never)",
     )
+    subgoal_budget_search_sigmas: float | None = Field(
+        None,
+        gt=0,
+        le=100,
+        description="with subgoal_budget_factor, the time given to g covers the search of where it may be too: "
+        "the drive counted is the one to g plus this many of g's standard deviations (its current one), so a "
+        "loosely placed g, whose sign may hang on a facade of its block far from the place, is not passed over "
+        "while the robot looks at the nearest side only (beyond the paper; null: the drive to g alone)",
+    )
     subgoal_retire_seen: float | None = Field(
         None,
         gt=0,

@@ -1025,6 +1025,35 @@ def test_a_next_landmark_that_holds_the_pull_too_long_is_passed_over_and_comes_b
     assert _subgoal(near, "L1", {"L0", "L1"}, T, close, 222.0) == pytest.approx([30.0, 0.0])
 
 
+def test_a_loosely_placed_next_landmark_is_given_the_time_to_search_where_it_may_be():
+    """Grand'Place k15 (ours-open-world-confirm, start 0, seed 0): the library's place lay 19 m from its sign
+    (std 13.7 m), inside its block; its 146 s went on the nearest facade and the corridor beside it, and it was
+    passed over before the robot got round to the side its sign faces. With
+    run.subgoal_budget_search_sigmas the drive its time is counted from reaches that many of its standard
+    deviations beyond g."""
+    venue, route, venue_xy = _line_venue()  # L2 predicted at (20, 0) under T
+    T, far = Similarity2D(0.1, 0.0, (0.0, 0.0)), Pose2D(-60.0, 0.0, 0.0)  # 80 m away: 100 s at 0.8 m/s
+    passed_at = {}
+    for sigmas in (None, 2.0):
+        agent = _bare_agent(
+            venue,
+            route,
+            venue_xy,
+            subgoal_patience_s=None,
+            subgoal_budget_factor=3.0,
+            subgoal_budget_search_sigmas=sigmas,
+        )
+        t = 100.0
+        while not agent.timed_out:
+            assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, t) is not None
+            t += 1.0
+        passed_at[sigmas] = agent.timed_out[0][0]
+        std = agent.subgoal_std  # two anchors 10 m apart, g 10 m beyond them: loosely placed
+    assert std > 3.0
+    assert passed_at[None] == 401.0  # 3 x 100 s after it became g
+    assert passed_at[2.0] == pytest.approx(100.0 + 3.0 * (80.0 + 2.0 * std) / 0.8, abs=1.0)
+
+
 def test_reading_a_found_landmark_again_swings_g_back_unless_the_route_goes_on_from_the_last_found():
     venue, route, venue_xy = _line_venue()
     T, pose = Similarity2D(0.1, 0.0, (0.0, 0.0)), Pose2D(15.0, 0.0, 0.0)

@@ -461,7 +461,9 @@ class SignageAgent:
         again farther round its place), and, with ``run.subgoal_budget_factor``,
         once it has pulled the robot that many times the drive to it without
         being recognised (wherever the robot is: a landmark it cannot get near or
-        cannot read does not hold the search; it comes back as by patience). ``subgoal_std`` is how well the
+        cannot read does not hold the search; it comes back as by patience; with
+        ``run.subgoal_budget_search_sigmas``, the drive counted reaches that many
+        of g's standard deviations beyond g). ``subgoal_std`` is how well the
         found landmarks pin g down (the planner may weigh Eq. 3 by it); with
         ``run.subgoal_max_std_m`` set, None while that is too loose.
         """
@@ -523,6 +525,9 @@ class SignageAgent:
         if factor is None or self._g_since is None:
             return False
         _, since, distance = self._g_since
+        sigmas = self.run.subgoal_budget_search_sigmas
+        if sigmas is not None and self.subgoal_std is not None:
+            distance += sigmas * self.subgoal_std
         return t - since > max(self.control.subgoal_budget_min_s, factor * distance / self.robot.v_max)
 
     def _radius(self, lid: str | None) -> float:
