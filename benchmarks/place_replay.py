@@ -67,7 +67,9 @@ def replay(folder: Path, name: str) -> list[str]:
     signs = [s.centre[:2] for s in truth.signs if s.id in shop.sign_ids and s.is_landmark]
     aligner = cfg.components[Kind.ALIGNER].build()
     all_map = np.array(list(venue_xy.values()))
-    lines = [f"{name}: its sign{'s' if len(signs) > 1 else ''} at " + ", ".join(f"({x:.1f}, {y:.1f})" for x, y in signs)]
+    lines = [
+        f"{name}: its sign{'s' if len(signs) > 1 else ''} at " + ", ".join(f"({x:.1f}, {y:.1f})" for x, y in signs)
+    ]
     for t in sorted({r["t"] for r in recognitions}):
         ids, world = found_by(recognitions, t)
         if lid in ids:
