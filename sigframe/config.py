@@ -118,6 +118,17 @@ class RunSection(BaseModel):
         "over as by subgoal_patience_s: one the robot cannot get near or cannot read does not hold the search "
         "(beyond the paper; null: never)",
     )
+    subgoal_search_sigmas: float | None = Field(
+        None,
+        gt=0,
+        le=100,
+        description="Eq. 3 steers to where g's sign is most likely among the places not looked at yet: of the "
+        "walls beside free space the camera has not seen (stretches of at least control.search_min_frontage_m) "
+        "and the frontiers within this many of g's standard deviations (at least control.subgoal_seen_radius_m), "
+        "the one nearest to g; g itself when none is there. A big shop's sign may face another side of its "
+        "block than the one nearest to its place: once that side is seen, the search goes round (beyond the "
+        "paper; null: Eq. 3 steers to g)",
+    )
     subgoal_budget_search_sigmas: float | None = Field(
         None,
         gt=0,
@@ -378,6 +389,13 @@ class ControlSection(BaseModel):
         gt=0,
         le=1000,
         description="a predicted place with less wall mapped around it than this (m of wall cells) is not seen yet",
+    )
+    search_min_frontage_m: float = Field(
+        1.0,
+        gt=0,
+        le=100,
+        description="run.subgoal_search_sigmas: an unseen stretch of wall shorter than this (m of wall cells, "
+        "connected) is a gap between seen ones, not a side still to look at",
     )
     subgoal_budget_min_s: float = Field(
         120.0, gt=0, le=86400, description="the least time run.subgoal_budget_factor gives a next landmark"

@@ -1244,6 +1244,48 @@ def test_a_retired_landmark_is_looked_for_farther_round_its_place_once_the_route
     assert _subgoal(wide, "L4", {"L0", "L1", "L3", "L4"}, T, far, 31.0) is None
 
 
+def test_a_loose_g_deep_in_its_block_is_searched_for_round_the_block_once_its_nearest_side_is_seen():
+    """Grand'Place k15 (ours-open-world-confirm, start 0, seed 0): the library's place lay 11 m into its block,
+    its sign on the far side, 19 m from the place (std 13.7 m). With run.subgoal_search_sigmas Eq. 3 steers to
+    the unseen wall or frontier nearest to g within that many std: the near side first, then round."""
+    from types import SimpleNamespace
+
+    from sigframe.types import CameraIntrinsics
+
+    K = CameraIntrinsics.from_hfov(640, 480, 70)
+    grid = OccupancyGrid.empty((-5, -10, 55, 30), 0.1)
+    grid.log_odds[:200] = _corridor_grid().log_odds  # walls at y = -3 and 3
+    grid.log_odds[200:261, 50:551] = -2.0  # a second corridor, y 10..16: the block between is 7 m deep
+    grid.log_odds[199:201, 50:551] = grid.log_odds[260:262, 50:551] = 3.0
+    venue, route, venue_xy = _line_venue()
+    T = Similarity2D(0.1, 0.0, (0.0, 5.0))  # L2 at (20, 5): 2 m into the block, its far side 5 m away
+    far = Pose2D(2.0, 0.0, 0.0)
+    agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_search_sigmas=2.0)
+    agent.parts.mapper, agent.coverage = SimpleNamespace(grid=grid), CameraCoverage(8.0)
+    agent._search = (-math.inf, None, None)
+    g = _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.0)
+    assert agent.subgoal_std * 2.0 > 5.0  # both sides within reach
+    assert g == pytest.approx([20.0, 3.0], abs=0.2)  # the near side, unseen: the likeliest place
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.5) is g  # kept for the replanning period
+    for x in range(0, 51, 2):  # the near side looked at head-on along its length
+        agent.coverage.observe(grid, _camera_at(float(x), 0.0, math.pi / 2), K)
+    g = _subgoal(agent, "L1", {"L0", "L1"}, T, far, 20.0)
+    assert g == pytest.approx([20.0, 10.0], abs=0.2)  # round the block: its far side
+    for x in range(0, 51, 2):  # every wall looked at
+        for y, yaw in ((13.0, -math.pi / 2), (13.0, math.pi / 2), (0.0, -math.pi / 2)):
+            agent.coverage.observe(grid, _camera_at(float(x), y, yaw), K)
+    # a frontier within reach is next (the way on into space not mapped yet), and with none there, g itself
+    agent.goals.frontiers = [Frontier((20.0 + 1.5 * agent.subgoal_std, 5.0), 20.0), Frontier((52.0, 13.0), 20.0)]
+    g = _subgoal(agent, "L1", {"L0", "L1"}, T, far, 30.0)
+    assert g == pytest.approx([20.0 + 1.5 * agent.subgoal_std, 5.0])
+    agent.goals.frontiers = agent.goals.frontiers[1:]
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 40.0) == pytest.approx([20.0, 5.0])
+    # without the rule Eq. 3 steers to g itself
+    plain = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None)
+    plain.parts.mapper, plain.coverage = agent.parts.mapper, agent.coverage
+    assert _subgoal(plain, "L1", {"L0", "L1"}, T, far, 10.0) == pytest.approx([20.0, 5.0])
+
+
 def test_a_place_deep_in_its_block_is_looked_for_at_the_facade_nearest_it_unless_a_frontier_leads_nearer():
     from types import SimpleNamespace
 

@@ -132,6 +132,7 @@ class SignageAgent:
         self._g_since: tuple[str, float, float] | None = None  # g's landmark, since when, how far it was then (m)
         self.coverage = CameraCoverage(control.read_range_m, max_incidence_deg=control.read_max_incidence_deg)
         self._facades: tuple[float, list[Viewpoint]] = (-math.inf, [])  # when made, and the facade viewpoints
+        self._search: tuple[float, str | None, np.ndarray | None] = (-math.inf, None, None)  # when, for whom, where
         self._rejected: set[tuple[str, int]] = set()  # (name, text instance) the alignment judged false
         self.dropped: list[tuple[float, str]] = []  # t, name of each landmark dropped that way
         self.restored: list[tuple[float, str]] = []  # t, name of each dropped landmark a later fit took back
@@ -517,7 +518,33 @@ class SignageAgent:
             self._g_since = None  # should it come back, its time starts again
         if run.subgoal_max_std_m is not None and self.subgoal_std > run.subgoal_max_std_m:
             return None
-        return g
+        return self._search_place(g, t)
+
+    def _search_place(self, g: np.ndarray, t: float) -> np.ndarray:
+        """Where Eq. 3 steers for g (run.subgoal_search_sigmas): the unseen wall stretch or frontier within that
+        many of g's standard deviations that is nearest to g, the likeliest place of its sign not looked at yet
+        (the alignment's error is about isotropic round g); g when there is none. Made again each replanning
+        period."""
+        sigmas = self.run.subgoal_search_sigmas
+        if sigmas is None or self.subgoal_std is None:
+            return g
+        made, lid, place = self._search
+        if lid == self.next_id and t - made < self.run.replan_s:
+            return place
+        c, grid = self.control, self.grid
+        reach = max(c.subgoal_seen_radius_m, sigmas * self.subgoal_std)
+        window = grid.window_around(g, reach)
+        cells = self.coverage.unseen_frontage(grid, window)
+        walls = grid.to_world(_long_stretches(cells, window, c.search_min_frontage_m / grid.resolution))
+        frontiers = np.array([f.xy for f in self.goals.frontiers], float).reshape(-1, 2)
+        candidates = np.vstack([walls.reshape(-1, 2), frontiers])
+        place = g
+        if len(candidates):
+            d = np.linalg.norm(candidates - g, axis=1)
+            if d.min() <= reach:
+                place = candidates[int(np.argmin(d))]
+        self._search = (t, self.next_id, place)
+        return place
 
     def _over_budget(self, t: float) -> bool:
         """g has pulled the robot longer than run.subgoal_budget_factor allows (see _subgoal)."""
@@ -640,3 +667,19 @@ class SignageAgent:
 
 def _median(values: list[float]) -> float | None:
     return round(float(np.median(values)), 2) if values else None
+
+
+def _long_stretches(cells: np.ndarray, window: tuple[slice, slice], min_cells: float) -> np.ndarray:
+    """The (row, col) cells of ``cells`` (inside ``window`` of the grid) whose 8-connected stretch has at least
+    ``min_cells`` of them."""
+    from scipy import ndimage
+
+    if not len(cells):
+        return cells
+    rs, cs = window
+    mask = np.zeros((rs.stop - rs.start, cs.stop - cs.start), bool)
+    mask[cells[:, 0] - rs.start, cells[:, 1] - cs.start] = True
+    labels, _ = ndimage.label(mask, np.ones((3, 3), bool))
+    sizes = np.bincount(labels.ravel())
+    keep = sizes[labels[cells[:, 0] - rs.start, cells[:, 1] - cs.start]] >= min_cells
+    return cells[keep]
