@@ -122,12 +122,13 @@ class RunSection(BaseModel):
         None,
         gt=0,
         le=100,
-        description="Eq. 3 steers to where g's sign is most likely among the places not looked at yet: of the "
-        "walls beside free space the camera has not seen (stretches of at least control.search_min_frontage_m) "
-        "and the frontiers within this many of g's standard deviations (at least control.subgoal_seen_radius_m), "
-        "the one nearest to g; g itself when none is there. A big shop's sign may face another side of its "
-        "block than the one nearest to its place: once that side is seen, the search goes round (beyond the "
-        "paper; null: Eq. 3 steers to g)",
+        description="once the walls where g's sign is looked for (its place, or the facade nearest to it: "
+        "control.place_facade_m) have been seen without it (the share of subgoal_retire_seen), Eq. 3 steers to "
+        "where its sign is most likely among the places not looked at yet: of the walls beside free space the "
+        "camera has not seen (stretches of at least control.search_min_frontage_m) and the frontiers within "
+        "this many of g's standard deviations (at least control.subgoal_seen_radius_m), the one nearest to g; "
+        "g itself when none is there. A big shop's sign may face another side of its block than the one "
+        "nearest to its place: the search goes round (beyond the paper; null: Eq. 3 steers to g)",
     )
     subgoal_budget_search_sigmas: float | None = Field(
         None,
@@ -391,7 +392,7 @@ class ControlSection(BaseModel):
         description="a predicted place with less wall mapped around it than this (m of wall cells) is not seen yet",
     )
     search_min_frontage_m: float = Field(
-        1.0,
+        2.0,
         gt=0,
         le=100,
         description="run.subgoal_search_sigmas: an unseen stretch of wall shorter than this (m of wall cells, "

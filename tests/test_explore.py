@@ -1246,8 +1246,9 @@ def test_a_retired_landmark_is_looked_for_farther_round_its_place_once_the_route
 
 def test_a_loose_g_deep_in_its_block_is_searched_for_round_the_block_once_its_nearest_side_is_seen():
     """Grand'Place k15 (ours-open-world-confirm, start 0, seed 0): the library's place lay 11 m into its block,
-    its sign on the far side, 19 m from the place (std 13.7 m). With run.subgoal_search_sigmas Eq. 3 steers to
-    the unseen wall or frontier nearest to g within that many std: the near side first, then round."""
+    its sign on the far side, 19 m from the place (std 13.7 m). With run.subgoal_search_sigmas, once g's place
+    is seen without its sign, Eq. 3 steers to the unseen wall or frontier nearest to g within that many std:
+    round the block."""
     from types import SimpleNamespace
 
     from sigframe.types import CameraIntrinsics
@@ -1260,17 +1261,19 @@ def test_a_loose_g_deep_in_its_block_is_searched_for_round_the_block_once_its_ne
     venue, route, venue_xy = _line_venue()
     T = Similarity2D(0.1, 0.0, (0.0, 5.0))  # L2 at (20, 5): 2 m into the block, its far side 5 m away
     far = Pose2D(2.0, 0.0, 0.0)
-    agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_search_sigmas=2.0)
+    loose = {"subgoal_retire_seen": 0.6, "subgoal_retire_max_std_m": 1.0}  # g too loosely placed to retire
+    agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_search_sigmas=2.0, **loose)
     agent.parts.mapper, agent.coverage = SimpleNamespace(grid=grid), CameraCoverage(8.0)
     agent._search = (-math.inf, None, None)
     g = _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.0)
     assert agent.subgoal_std * 2.0 > 5.0  # both sides within reach
-    assert g == pytest.approx([20.0, 3.0], abs=0.2)  # the near side, unseen: the likeliest place
-    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.5) is g  # kept for the replanning period
+    assert g == pytest.approx([20.0, 5.0])  # its place not looked at yet: g itself
     for x in range(0, 51, 2):  # the near side looked at head-on along its length
         agent.coverage.observe(grid, _camera_at(float(x), 0.0, math.pi / 2), K)
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 11.0) is g  # kept for the replanning period
     g = _subgoal(agent, "L1", {"L0", "L1"}, T, far, 20.0)
-    assert g == pytest.approx([20.0, 10.0], abs=0.2)  # round the block: its far side
+    assert g == pytest.approx([20.0, 10.0], abs=0.2)  # seen without its sign: round the block, its far side
+    assert agent.retired == []
     for x in range(0, 51, 2):  # every wall looked at
         for y, yaw in ((13.0, -math.pi / 2), (13.0, math.pi / 2), (0.0, -math.pi / 2)):
             agent.coverage.observe(grid, _camera_at(float(x), y, yaw), K)
@@ -1281,7 +1284,7 @@ def test_a_loose_g_deep_in_its_block_is_searched_for_round_the_block_once_its_ne
     agent.goals.frontiers = agent.goals.frontiers[1:]
     assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, 40.0) == pytest.approx([20.0, 5.0])
     # without the rule Eq. 3 steers to g itself
-    plain = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None)
+    plain = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, **loose)
     plain.parts.mapper, plain.coverage = agent.parts.mapper, agent.coverage
     assert _subgoal(plain, "L1", {"L0", "L1"}, T, far, 10.0) == pytest.approx([20.0, 5.0])
 

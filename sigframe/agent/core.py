@@ -521,9 +521,10 @@ class SignageAgent:
         return self._search_place(g, t)
 
     def _search_place(self, g: np.ndarray, t: float) -> np.ndarray:
-        """Where Eq. 3 steers for g (run.subgoal_search_sigmas): the unseen wall stretch or frontier within that
-        many of g's standard deviations that is nearest to g, the likeliest place of its sign not looked at yet
-        (the alignment's error is about isotropic round g); g when there is none. Made again each replanning
+        """Where Eq. 3 steers for g (run.subgoal_search_sigmas): g until the walls where its sign is looked for
+        (_looked_for_at) have been seen without it; then the unseen wall stretch or frontier within that many
+        of g's standard deviations that is nearest to g, the likeliest place of its sign not looked at yet (the
+        alignment's error is about isotropic round g), or g when there is none. Made again each replanning
         period."""
         sigmas = self.run.subgoal_search_sigmas
         if sigmas is None or self.subgoal_std is None:
@@ -531,6 +532,9 @@ class SignageAgent:
         made, lid, place = self._search
         if lid == self.next_id and t - made < self.run.replan_s:
             return place
+        self._search = (t, self.next_id, g)
+        if not self._place_seen(g, self._radius(self.next_id)):
+            return g
         c, grid = self.control, self.grid
         reach = max(c.subgoal_seen_radius_m, sigmas * self.subgoal_std)
         window = grid.window_around(g, reach)
