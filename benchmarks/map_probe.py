@@ -19,8 +19,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from recognition_probe import add_episode_arguments, episode_config  # beside this file
 
-from sigframe.cli import load_method_config
 from sigframe.episode import Episode
 from sigframe.errors import InputError
 from sigframe.fonts import matplotlib_cjk_family
@@ -94,22 +94,15 @@ class MapProbe:
 def probe(argv: list[str] | None = None) -> list[Path]:
     """Run the probe of the command line ``argv``; the pictures it drew."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("config", type=Path, help="an episode config (a venue of examples/open-world/)")
-    ap.add_argument("--name", required=True, help="the venue map's landmark to look round")
-    ap.add_argument("--method", default=None, help="a method preset (sigframe methods)")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--start", type=int, default=0, help="environment.params.robot.start_choice")
+    add_episode_arguments(ap, "the venue map's landmark to look round")
     ap.add_argument("--at", type=float, nargs="+", required=True, help="simulated times to draw the map at (s)")
     ap.add_argument("--radius", type=float, default=45.0, help="half the side of the square drawn (m)")
     ap.add_argument("--out", type=Path, default=Path("out/map-probe"))
-    ap.add_argument("--set", dest="overrides", action="append", default=[], help="KEY=VALUE config override")
     args = ap.parse_args(argv)
     if any(t < 0 for t in args.at):
         raise InputError(f"--at: times must be >= 0 s, got {args.at}")
-    overrides = (f"run.seed={args.seed}", f"environment.params.robot.start_choice={args.start}", *args.overrides)
-    cfg = load_method_config(args.config, args.method, overrides)
     watcher = MapProbe(args.name, args.at, args.radius, args.out)
-    episode = Episode(cfg, [watcher])
+    episode = Episode(episode_config(args), [watcher])
     names = {lm.name for lm in episode.venue_map().landmarks}
     if args.name not in names:
         episode.close()

@@ -55,22 +55,31 @@ class RecognitionProbe:
             episode.request_stop("probe")
 
 
+def add_episode_arguments(ap: argparse.ArgumentParser, name_help: str) -> None:
+    """The probes' arguments that pick the episode: CONFIG, --name, --method, --seed, --start and --set."""
+    ap.add_argument("config", type=Path, help="an episode config (a venue of examples/open-world/)")
+    ap.add_argument("--name", required=True, help=name_help)
+    ap.add_argument("--method", default=None, help="a method preset (sigframe methods)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--start", type=int, default=0, help="environment.params.robot.start_choice")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], help="KEY=VALUE config override")
+
+
+def episode_config(args: argparse.Namespace):
+    """The config of the episode :func:`add_episode_arguments`' arguments pick."""
+    overrides = (f"run.seed={args.seed}", f"environment.params.robot.start_choice={args.start}", *args.overrides)
+    return load_method_config(args.config, args.method, overrides)
+
+
 def run_probe(doc: str, make_probe, argv: list[str] | None = None) -> None:
     """The probes' command line: run the episode of CONFIG as a method, seed and start, with the episode plugin
     ``make_probe(name, from_s, to_s)`` watching it (benchmarks/goal_probe.py shares it)."""
     ap = argparse.ArgumentParser(description=doc.split("\n")[0])
-    ap.add_argument("config", type=Path, help="an episode config (a venue of examples/open-world/)")
-    ap.add_argument("--name", required=True, help="the venue map's name to follow")
-    ap.add_argument("--method", default=None, help="a method preset (sigframe methods)")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--start", type=int, default=0, help="environment.params.robot.start_choice")
+    add_episode_arguments(ap, "the venue map's name to follow")
     ap.add_argument("--from", dest="start_s", type=float, default=0.0, help="simulated s to start printing")
     ap.add_argument("--to", dest="stop_s", type=float, required=True, help="simulated s to stop the episode")
-    ap.add_argument("--set", dest="overrides", action="append", default=[], help="KEY=VALUE config override")
     args = ap.parse_args(argv)
-    overrides = (f"run.seed={args.seed}", f"environment.params.robot.start_choice={args.start}", *args.overrides)
-    cfg = load_method_config(args.config, args.method, overrides)
-    episode = Episode(cfg, [make_probe(args.name, args.start_s, args.stop_s)])
+    episode = Episode(episode_config(args), [make_probe(args.name, args.start_s, args.stop_s)])
     try:
         episode.run()
     finally:
