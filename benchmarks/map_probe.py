@@ -55,7 +55,7 @@ class MapProbe:
         agent, grid = episode.agent, episode.agent.grid
         truth = require_truth(episode.env, "the map probe").truth()
         lid = agent.venue.landmark(self.name).id
-        signs = np.array([s.centre[:2] for s in truth.signs if s.id in truth.shop(lid).sign_ids and s.is_landmark])
+        signs = np.array([s.centre[:2] for s in truth.landmark_signs_of(lid)])
         centre = signs.mean(axis=0)
         rows, cols = grid.window_around(centre, self.radius_m)
         state = grid.state()[rows, cols]

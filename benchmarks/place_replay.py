@@ -63,8 +63,7 @@ def replay(folder: Path, name: str) -> list[str]:
     positions = venue_to_right_handed([lm.position for lm in venue.landmarks], venue.frame)
     venue_xy = {lm.id: np.asarray(p, float) for lm, p in zip(venue.landmarks, positions)}
     lid = venue.landmark(name).id
-    shop = truth.shop(lid)
-    signs = [s.centre[:2] for s in truth.signs if s.id in shop.sign_ids and s.is_landmark]
+    signs = [s.centre[:2] for s in truth.landmark_signs_of(lid)]
     aligner = cfg.components[Kind.ALIGNER].build()
     all_map = np.array(list(venue_xy.values()))
     lines = [

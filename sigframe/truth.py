@@ -68,6 +68,11 @@ class WorldTruth:
     def landmark_signs(self) -> list[SignTruth]:
         return [s for s in self.signs if s.is_landmark]
 
+    def landmark_signs_of(self, shop_id: str) -> list[SignTruth]:
+        """The landmark signs of shop ``shop_id`` (a shop may show its name on more than one)."""
+        sign_ids = self.shop(shop_id).sign_ids
+        return [s for s in self.landmark_signs if s.id in sign_ids]
+
 
 @runtime_checkable
 class TruthProvider(Protocol):

@@ -940,6 +940,7 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent.alignment, agent.last_id, agent.found, agent.subgoals = None, None, {}, []
     agent._passed, agent._near_since, agent.retired, agent._look_radius = {}, {}, [], {}
     agent._suspects, agent.restored, agent._facades = {}, [], (-math.inf, [])
+    agent._search = (-math.inf, None, None)
     agent.coverage = CameraCoverage(agent.control.read_range_m)
     agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1, frontiers=[])
     agent.place_viewpoint_id = {lm.id: -1 - k for k, lm in enumerate(venue.landmarks)}
@@ -1264,7 +1265,6 @@ def test_a_loose_g_deep_in_its_block_is_searched_for_round_the_block_once_its_ne
     loose = {"subgoal_retire_seen": 0.6, "subgoal_retire_max_std_m": 1.0}  # g too loosely placed to retire
     agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_search_sigmas=2.0, **loose)
     agent.parts.mapper, agent.coverage = SimpleNamespace(grid=grid), CameraCoverage(8.0)
-    agent._search = (-math.inf, None, None)
     g = _subgoal(agent, "L1", {"L0", "L1"}, T, far, 10.0)
     assert agent.subgoal_std * 2.0 > 5.0  # both sides within reach
     assert g == pytest.approx([20.0, 5.0])  # its place not looked at yet: g itself

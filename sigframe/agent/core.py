@@ -532,23 +532,25 @@ class SignageAgent:
         made, lid, place = self._search
         if lid == self.next_id and t - made < self.run.replan_s:
             return place
-        self._search = (t, self.next_id, g)
-        if not self._place_seen(g, self._radius(self.next_id)):
-            return g
-        c, grid = self.control, self.grid
-        reach = max(c.subgoal_seen_radius_m, sigmas * self.subgoal_std)
-        window = grid.window_around(g, reach)
-        cells = self.coverage.unseen_frontage(grid, window)
-        walls = grid.to_world(_long_stretches(cells, window, c.search_min_frontage_m / grid.resolution))
-        frontiers = np.array([f.xy for f in self.goals.frontiers], float).reshape(-1, 2)
-        candidates = np.vstack([walls.reshape(-1, 2), frontiers])
         place = g
-        if len(candidates):
-            d = np.linalg.norm(candidates - g, axis=1)
-            if d.min() <= reach:
-                place = candidates[int(np.argmin(d))]
+        if self._place_seen(g, self._radius(self.next_id)):
+            place = self._nearest_unseen(g, max(self.control.subgoal_seen_radius_m, sigmas * self.subgoal_std))
         self._search = (t, self.next_id, place)
         return place
+
+    def _nearest_unseen(self, g: np.ndarray, reach: float) -> np.ndarray:
+        """The unseen wall stretch (control.search_min_frontage_m or longer) or frontier nearest to g within
+        ``reach`` (m); g when there is none."""
+        grid = self.grid
+        window = grid.window_around(g, reach)
+        cells = self.coverage.unseen_frontage(grid, window)
+        walls = grid.to_world(_long_stretches(cells, window, self.control.search_min_frontage_m / grid.resolution))
+        frontiers = np.array([f.xy for f in self.goals.frontiers], float).reshape(-1, 2)
+        candidates = np.vstack([walls.reshape(-1, 2), frontiers])
+        if not len(candidates):
+            return g
+        d = np.linalg.norm(candidates - g, axis=1)
+        return candidates[int(np.argmin(d))] if d.min() <= reach else g
 
     def _over_budget(self, t: float) -> bool:
         """g has pulled the robot longer than run.subgoal_budget_factor allows (see _subgoal)."""
