@@ -95,6 +95,16 @@ class RunSection(BaseModel):
         description="once the venue map is aligned, landmarks predicted this close to a sign are "
         "candidates too (Eq. 1 'based on the robot's real-time location'; null: h-hop only)",
     )
+    subgoal_candidate_sigmas: float | None = Field(
+        None,
+        gt=0,
+        le=100,
+        description="the next landmark g, the one the robot is steering to, is a candidate too at a sign within "
+        "this many of its standard deviations of where the aligned venue map puts it (at least "
+        "candidate_radius_m): the route may go on to a landmark that is no h-hop neighbour of tau_{t-1} (one "
+        "passed over, a replanned route), and a loosely aligned map puts it farther from its sign than "
+        "candidate_radius_m (beyond the paper; null: only h-hop neighbours and candidate_radius_m)",
+    )
     route_from: Literal["last_recognised", "last_found"] = Field(
         "last_recognised",
         description="the landmark the route goes on from to the next landmark g: 'last_recognised', tau_{t-1} "

@@ -975,6 +975,26 @@ def test_candidates_add_what_the_aligned_map_puts_near_the_sign():
     assert agent._candidates(np.array([38.0, 3.0, 2.0])) is None  # all names
 
 
+def test_the_landmark_steered_to_is_a_candidate_where_its_places_uncertainty_reaches_the_sign():
+    venue, route, venue_xy = _line_venue()
+    agent = _bare_agent(venue, route, venue_xy, candidate_radius_m=15.0, subgoal_candidate_sigmas=2.0)
+    agent.last_id, agent.found = "L0", {"L0": np.zeros(2), "L1": np.array([10.0, 0.0])}
+    # shop3, predicted at (30, 0), 12 m std: no h-hop neighbour of L0 and 22 m from the sign at (30, 22)
+    agent.alignment = Similarity2D(0.1, 0.0, (0.0, 0.0), covariance=np.diag([0.0, 0.0, 144.0, 144.0]))
+    sign = np.array([30.0, 22.0, 2.0])
+    assert agent._candidates(sign) == {"shop0", "shop1"}  # no g yet
+    agent.next_id = "L3"
+    assert agent._candidates(sign) == {"shop0", "shop1", "shop3"}  # within 2 std of g's place
+    assert agent._candidates(np.array([30.0, 30.0, 2.0])) == {"shop0", "shop1"}  # 30 m: beyond 2 std
+    agent.alignment = Similarity2D(0.1, 0.0, (0.0, 0.0), covariance=np.diag([0.0, 0.0, 4.0, 4.0]))
+    # a tight place (2 m std): candidate_radius_m is the least reach
+    assert agent._candidates(np.array([30.0, 14.0, 2.0])) == {"shop0", "shop1", "shop3"}
+    assert agent._candidates(sign) == {"shop0", "shop1"}
+    off = _bare_agent(venue, route, venue_xy, candidate_radius_m=15.0)
+    off.last_id, off.found, off.next_id, off.alignment = "L0", agent.found, "L3", agent.alignment
+    assert off._candidates(np.array([30.0, 16.0, 2.0])) == {"shop0", "shop1"}  # the paper's candidates
+
+
 def _subgoal(agent, last_id, found, T, pose, t):
     agent.last_id, agent.found = last_id, dict.fromkeys(found)
     return agent._subgoal(T, pose, t)

@@ -281,15 +281,25 @@ class SignageAgent:
         return float(np.linalg.norm(np.asarray(inst.centroid[:2]) - xy)) <= self.control.unfound_place_sigmas * std
 
     def _candidates(self, centroid) -> set[str] | None:
-        """NN(G, tau_{t-1}, h) of Eq. 1, plus the landmarks the aligned venue map puts near the sign."""
+        """NN(G, tau_{t-1}, h) of Eq. 1, plus the landmarks the aligned venue map puts near the sign
+        (run.candidate_radius_m) and g where its place's uncertainty reaches the sign
+        (run.subgoal_candidate_sigmas)."""
         cands = candidate_names(self.route.graph, self.last_id, self.parts.recognizer.params.h)
         radius, T = self.run.candidate_radius_m, self.alignment
-        if cands is None or radius is None or T is None:
+        if cands is None or T is None:
             return cands
-        ids = list(self.venue_xy)
-        predicted = T.place(np.array([self.venue_xy[i] for i in ids]))
-        near = np.linalg.norm(predicted - np.asarray(centroid[:2]), axis=1) <= radius
-        return cands | {self.venue.landmark(i).name for i, close in zip(ids, near) if close}
+        sign_xy = np.asarray(centroid[:2], float)
+        if radius is not None:
+            ids = list(self.venue_xy)
+            predicted = T.place(np.array([self.venue_xy[i] for i in ids]))
+            near = np.linalg.norm(predicted - sign_xy, axis=1) <= radius
+            cands = cands | {self.venue.landmark(i).name for i, close in zip(ids, near) if close}
+        sigmas, g = self.run.subgoal_candidate_sigmas, self.next_id
+        if sigmas is not None and g is not None and g not in self.anchors:
+            xy, std = self._unfound_place(g)
+            if float(np.linalg.norm(sign_xy - xy)) <= max(radius or 0.0, sigmas * std):
+                cands = cands | {self.venue.landmark(g).name}
+        return cands
 
     @property
     def _reads_coverage(self) -> bool:
