@@ -2003,6 +2003,21 @@ def test_method_presets_validate_and_bad_ones_are_refused(tmp_path, cli):
     assert res.exit_code == 0 and {m["name"] for m in json.loads(res.output)} == set(names)
 
 
+def test_the_readme_names_every_shipped_preset():
+    """The README's command table lists the presets `sigframe methods` ships, so a new one is not left out."""
+    from conftest import REPO
+
+    from sigframe.harness.methods import presets
+
+    row = next(
+        line
+        for line in (REPO / "README.md").read_text(encoding="utf-8").splitlines()
+        if line.startswith("| `sigframe methods")
+    )
+    missing = [m.label for m in presets() if f"`{m.label}`" not in row]
+    assert not missing, f"README's `sigframe methods` row lacks {', '.join(missing)}"
+
+
 def _row_of_shops(*shops: tuple[str, float]):
     """A world truth of shops in a row along y = 0, each 6 m wide with its sign at (x, 0) facing +y."""
     from sigframe.truth import ShopTruth, SignTruth, WorldTruth
