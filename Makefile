@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.sigframe-installed
 OUT ?= out
 
-.PHONY: demo test lint install clean paper-table3 paper-table4 paper-caserne soak open-world-suite open-world-report
+.PHONY: demo test lint install clean paper-table3 paper-table4 paper-caserne soak open-world-suite open-world-report open-world-table4
 
 # Debian packages: software OpenGL for MuJoCo's headless rendering (MUJOCO_GL=osmesa).
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -48,7 +48,7 @@ paper-caserne: $(STAMP)
 	$(BIN)/sigframe run examples/explore-caserne.yaml --out $(OUT)/paper/caserne
 
 # The open-world suite (examples/open-world/): the venue map shows some shops of a mall full of others.
-# 37 methods x 7 venues x 2 start points x 3 seeds = 1554 episodes: hours on 2 cores; resumable, or on Ray
+# 39 methods x 7 venues x 2 start points x 3 seeds = 1638 episodes: hours on 2 cores; resumable, or on Ray
 # (add --executor ray --address ADDR). `make open-world-report` reports the trials finished so far, runs none.
 SUITE := $(BIN)/sigframe bench explore examples/open-world/*.yaml --out $(OUT)/open-world --starts 2 --trials 3 \
 	--method ours --method rrt-exploration --method nearest-frontier --method ours-open-world \
@@ -57,13 +57,18 @@ SUITE := $(BIN)/sigframe bench explore examples/open-world/*.yaml --out $(OUT)/o
 	--method ours-open-world-paths --method ours-open-world-surplus --method ours-open-world-escape \
 	--method ours-open-world-lookout --method ours-open-world-reroute --method ours-open-world-calibrated \
 	--method ours-open-world-rectified --method ours-open-world-ranged --method ours-open-world-whole \
-	--method ours-open-world-apart --method ours-open-world-onward --method ours-open-world-widen --method ours-open-world-retrace --method ours-open-world-budget --method ours-open-world-centred --method ours-open-world-bend --method ours-open-world-fov --method ours-open-world-disagree --method ours-open-world-confirm --method ours-open-world-unfound --method ours-open-world-nearby --method ours-open-world-search --method ours-open-world-sought --method ours-open-world-sought-fov --method ours-open-world-beta3 --method ours-open-world-beta15 --method rrt-open-world \
+	--method ours-open-world-apart --method ours-open-world-onward --method ours-open-world-widen --method ours-open-world-retrace --method ours-open-world-budget --method ours-open-world-centred --method ours-open-world-bend --method ours-open-world-fov --method ours-open-world-disagree --method ours-open-world-confirm --method ours-open-world-unfound --method ours-open-world-nearby --method ours-open-world-search --method ours-open-world-sought --method ours-open-world-sought-fov --method ours-open-world-sought-beta3 --method ours-open-world-sought-beta15 --method ours-open-world-beta3 --method ours-open-world-beta15 --method rrt-open-world \
 	--method rrt-open-world-walls \
 	--title "Open-world suite" --report $(OUT)/open-world/report
 open-world-suite: $(STAMP)
 	$(SUITE) --workers 2
 open-world-report: $(STAMP)
 	$(SUITE) --measured-only
+# Table IV on the line's method in the open-world scene2 mall (start 0, 3 seeds); its trials are the suite's.
+open-world-table4: $(STAMP)
+	$(BIN)/sigframe bench explore examples/open-world/scene2-mall.yaml --out $(OUT)/open-world --starts 1 --trials 3 \
+	  --method ours-open-world-sought-beta3 --method ours-open-world-sought --method ours-open-world-sought-beta15 \
+	  --workers 2 --title "Table IV (open-world scene2 mall, start 0)" --report $(OUT)/open-world/table4
 
 # One hour simulated on Grand'Place level 1: RSS and wall time per simulated minute (README, "Soak").
 soak: $(STAMP)
