@@ -105,12 +105,16 @@ class RunSection(BaseModel):
         "passed over, a replanned route), and a loosely aligned map puts it farther from its sign than "
         "candidate_radius_m (beyond the paper; null: only h-hop neighbours and candidate_radius_m)",
     )
-    route_from: Literal["last_recognised", "last_found"] = Field(
+    route_from: Literal["last_recognised", "last_found", "robot"] = Field(
         "last_recognised",
         description="the landmark the route goes on from to the next landmark g: 'last_recognised', tau_{t-1} "
         "of Eq. 1, which a found landmark read again becomes (the paper); 'last_found', the landmark found "
         "last, so that reading again two found signs near each other does not swing g between the two ways "
-        "the route goes on from them (beyond the paper; Eq. 1's candidates stay tau_{t-1}'s either way)",
+        "the route goes on from them; 'robot', the robot's own place, g the first of the shortest open path "
+        "from it over the landmarks left (its first leg to where the aligned map puts each), chosen again as "
+        "landmarks are found or passed over, so a robot that searched far from the last one found for a "
+        "landmark it passed over goes on from where it is (beyond the paper; Eq. 1's candidates stay "
+        "tau_{t-1}'s either way)",
     )
     subgoal_patience_s: float | None = Field(
         60.0,

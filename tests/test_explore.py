@@ -945,7 +945,7 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1, frontiers=[])
     agent.place_viewpoint_id = {lm.id: -1 - k for k, lm in enumerate(venue.landmarks)}
     agent.subgoal, agent.next_id = None, None
-    agent.timed_out, agent._g_since = [], None
+    agent.timed_out, agent._g_since, agent._route_pick = [], None, None
     agent.robot = SimpleNamespace(v_max=0.8)
     return agent
 
@@ -1089,6 +1089,30 @@ def test_reading_a_found_landmark_again_swings_g_back_unless_the_route_goes_on_f
         assert agent.last_id == "L0"  # Eq. 1's tau_{t-1} either way
     assert goes_to["last_recognised"] == pytest.approx([10.0, 0.0])  # L1, back along the route (the paper)
     assert goes_to["last_found"] == pytest.approx([30.0, 0.0])  # L3, on from L2
+
+
+def test_a_route_from_the_robot_goes_on_from_where_it_searched_for_a_landmark_it_passed_over():
+    """Grand'Place k15 (ours-open-world-sought): a landmark passed over on time far from the last one found
+    sent the robot back along the route from that one; with run.route_from 'robot' the route goes on from
+    where the robot is."""
+    venue, route, venue_xy = _line_venue()  # under T the landmarks lie at x = 0, 10, 20, 30, 40 m
+    T, beyond_l3 = Similarity2D(0.1, 0.0, (0.0, 0.0)), Pose2D(45.0, 0.0, 0.0)
+    goes_to = {}
+    for route_from in ("last_found", "robot"):
+        agent = _bare_agent(
+            venue, route, venue_xy, route_from=route_from, subgoal_patience_s=None, subgoal_max_std_m=None
+        )
+        agent._passed = {"L2": None}  # L0 and L1 found, L2 passed over; the robot searched on past L3
+        goes_to[route_from] = _subgoal(agent, "L1", {"L0", "L1"}, T, beyond_l3, 100.0)
+    assert goes_to["last_found"] == pytest.approx([30.0, 0.0])  # L3, next after L1 on the route
+    assert goes_to["robot"] == pytest.approx([40.0, 0.0])  # L4 then L3 (5 + 10 m) beats L3 then L4 (15 + 10 m)
+    # the pick holds while the robot moves and the landmarks left stay the same ...
+    assert _subgoal(agent, "L1", {"L0", "L1"}, T, Pose2D(31.0, 0.0, 0.0), 101.0) == pytest.approx([40.0, 0.0])
+    # ... and is made again from where the robot is once one is found: L4 found, L3 left, then L2 back
+    assert _subgoal(agent, "L4", {"L0", "L1", "L4"}, T, Pose2D(41.0, 0.0, 0.0), 150.0) == pytest.approx([30.0, 0.0])
+    assert _subgoal(agent, "L3", {"L0", "L1", "L3", "L4"}, T, Pose2D(31.0, 0.0, 0.0), 200.0) == pytest.approx(
+        [20.0, 0.0]
+    )
 
 
 def _corridor_grid() -> OccupancyGrid:

@@ -124,6 +124,20 @@ def test_a_replanned_route_goes_on_from_where_the_robot_entered_it_not_from_the_
     assert replanned.next_after("L3", found={"L0", "L1", "L2", "L4", "L5", "L6"}) is None
 
 
+def test_a_route_from_the_robots_place_starts_at_the_near_end_of_the_landmarks_left():
+    pts = [(x, 0) for x in range(0, 700, 100)]  # L0 ... L6 on a line
+    route = plan_route(build_topological_graph(venue_of(pts), 150), start="L0")
+    # at 510 with L2, L3 and L6 left: L6 first (110 + 300 + 100) beats L3 first (210 + 100 + 400)
+    legs = {lid: math.dist((510, 0), pts[int(lid[1])]) for lid in ("L2", "L3", "L6")}
+    assert route.next_from(legs) == "L6"
+    # at 280, nearer L3: L2 first sweeps the line once (80 + 100 + 300) and beats the nearest, L3 (20 + 100 + 400)
+    legs = {lid: math.dist((280, 0), pts[int(lid[1])]) for lid in ("L2", "L3", "L6")}
+    assert route.next_from(legs) == "L2"
+    assert route.next_from({}) is None
+    with pytest.raises(VenueMapError, match=r"\['X'\] are not on the route"):
+        route.next_from({"L2": 1.0, "X": 2.0})
+
+
 def test_single_and_two_landmark_venues():
     g1 = build_topological_graph(venue_of([(0, 0)]), 150)
     assert plan_route(g1).order == ("L0",)

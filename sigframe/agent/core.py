@@ -139,6 +139,7 @@ class SignageAgent:
         # dropped landmarks, still fitted each time: one a later alignment agrees with comes back (lid -> entry)
         self._suspects: dict[str, SignageEntry] = {}
         self._near_since: dict[str, float] = {}
+        self._route_pick: tuple[frozenset[str], str | None] | None = None  # landmarks left, g (route_from robot)
         self._last_perception = -1e9
 
     @property
@@ -485,7 +486,12 @@ class SignageAgent:
         self._bring_back_mispredicted(T, t)
 
         def next_on_route() -> str | None:
-            return self.route.next_after(last_id, found | set(self._passed)) if last_id else None
+            if not last_id:
+                return None
+            skip = found | set(self._passed)
+            if run.route_from == "robot":
+                return self._next_from_robot(T, pose, skip)
+            return self.route.next_after(last_id, skip)
 
         nxt = next_on_route()
         patient = {lid for lid, where in self._passed.items() if where is None}
@@ -529,6 +535,21 @@ class SignageAgent:
         if run.subgoal_max_std_m is not None and self.subgoal_std > run.subgoal_max_std_m:
             return None
         return self._search_place(g, t)
+
+    def _next_from_robot(self, T: Similarity2D, pose: Pose2D, skip: set[str]) -> str | None:
+        """run.route_from 'robot': the first landmark of the shortest open path from the robot's place over
+        those not in ``skip``, its first leg the way to where ``T`` puts each (in venue-map units). Chosen
+        once each time the landmarks left change (one found, passed over or back), so g does not swing as
+        the robot moves."""
+        key = frozenset(skip)
+        if self._route_pick is None or self._route_pick[0] != key:
+            legs = {
+                lid: math.dist(T.place(self.venue_xy[lid])[0], (pose.x, pose.y)) / T.scale
+                for lid in self.route.order
+                if lid not in key
+            }
+            self._route_pick = (key, self.route.next_from(legs))
+        return self._route_pick[1]
 
     def _search_place(self, g: np.ndarray, t: float) -> np.ndarray:
         """Where Eq. 3 steers for g (run.subgoal_search_sigmas): g until the walls where its sign is looked for

@@ -95,6 +95,21 @@ class LandmarkRoute:
                 return candidate
         return None
 
+    def next_from(self, first_legs: dict[str, float]) -> str | None:
+        """The first landmark of the shortest open path over the landmarks of ``first_legs`` that starts
+        somewhere off the route (the robot's place on the map) with a leg of ``first_legs[x]`` map units to
+        landmark x; the rest of the path is on the graph's metric. None when ``first_legs`` is empty."""
+        rest = [n for n in self.order if n in first_legs]
+        if unknown := sorted(set(first_legs) - set(rest)):
+            raise VenueMapError(f"landmarks {unknown} are not on the route")
+        if not rest:
+            return None
+        spl = self._path_lengths
+        dist = np.zeros((len(rest) + 1, len(rest) + 1))
+        dist[0, 1:] = dist[1:, 0] = [first_legs[n] for n in rest]
+        dist[1:, 1:] = [[spl[a][b] for b in rest] for a in rest]
+        return rest[_open_path(dist, 0, self.seed)[1] - 1]
+
     def _first_of_rest(self, landmark_id: str, found: frozenset[str]) -> str | None:
         key = (landmark_id, found)
         if key not in self._rest:
