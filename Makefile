@@ -11,12 +11,12 @@ OUT ?= out
 # Debian packages: software OpenGL for MuJoCo's headless rendering (MUJOCO_GL=osmesa).
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	@ldconfig -p | grep -q libOSMesa.so || { $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq libosmesa6; }
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet torch==2.13.0  # the CPU build; an unpinned torch pulls CUDA
-	$(BIN)/python -m pip install --quiet -e ".[test,ml,ray,rerun,gym]"
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[test,ml,ray,rerun,gym]"
 	touch $(STAMP)
 
 install: $(STAMP)

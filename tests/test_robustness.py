@@ -66,7 +66,7 @@ def test_an_interrupted_episode_keeps_its_outputs(tmp_path, sig, status):
     assert 0 < metrics["sim_time_s"] < 300
     trajectory = json.loads((out / "trajectory.json").read_text(encoding="utf-8"))["trajectory"]
     assert len(trajectory) >= 2 and trajectory[-1][0] == pytest.approx(metrics["sim_time_s"], abs=0.01)
-    for name in ("trajectory.png", "signage_map.json", "signage_map.png", "config.resolved.yaml"):
+    for name in ("trajectory.png", "signage_map.json", "signage_map.png", "config.resolved.yaml", "provenance.json"):
         assert (out / name).exists(), name
     assert "ending the episode after this step" in "".join(stderr)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import logging
 import signal
 import sys
@@ -14,6 +15,7 @@ from ..config import PipelineConfig
 from ..episode import INTERRUPTED, Episode
 from ..errors import InputError
 from .outputs import EpisodeOutputs, ProgressBar
+from .provenance import provenance
 from .scoring import EpisodeScorer
 
 log = logging.getLogger(__name__)
@@ -42,7 +44,8 @@ def run_episode(
     handle_signals: bool = False,
     record: Path | None = None,
 ) -> dict[str, Any]:
-    """Run one episode and write its outputs to ``out`` (see :class:`EpisodeOutputs`), also when interrupted.
+    """Run one episode and write its outputs to ``out`` (see :class:`EpisodeOutputs`), also when interrupted,
+    with ``config.resolved.yaml`` and ``provenance.json`` (the code, packages and CPU it ran on) beside them.
 
     ``rerun``: also record the episode to this .rrd file; ``record``: its sensor
     streams to this ROS 2 .mcap file (and its truth beside it). ``handle_signals``:
@@ -52,6 +55,7 @@ def run_episode(
     """
     out = prepare_out_dir(out)
     (out / "config.resolved.yaml").write_text(cfg.to_yaml(), encoding="utf-8")
+    (out / "provenance.json").write_text(json.dumps(provenance(), indent=1), encoding="utf-8")
     scorer = EpisodeScorer()
     watchers: list[object] = [scorer, EpisodeOutputs(out, scorer), *observers]
     if show_progress:
