@@ -112,14 +112,9 @@ class LandmarkRoute:
 
     def _first_of_rest(self, landmark_id: str, found: frozenset[str]) -> str | None:
         key = (landmark_id, found)
-        if key not in self._rest:
-            rest = [landmark_id] + [n for n in self.order if n not in found and n != landmark_id]
-            if len(rest) == 1:
-                self._rest[key] = None
-            else:
-                spl = self._path_lengths
-                dist = np.array([[spl[a][b] for b in rest] for a in rest], dtype=float)
-                self._rest[key] = rest[_open_path(dist, 0, self.seed)[1]]
+        if key not in self._rest:  # the open path from landmark_id: its first legs are its graph distances
+            legs = self._path_lengths[landmark_id]
+            self._rest[key] = self.next_from({n: legs[n] for n in self.order if n not in found and n != landmark_id})
         return self._rest[key]
 
     @cached_property
