@@ -802,6 +802,9 @@ def test_the_suite_summary_compares_each_method_with_rrt_exploration_cell_by_cel
     ours = rows["| ours"].split(" | ")
     assert ours[1:] == ["2", "94.44 +/- 7.86%", "0.50 +/- 0.71", "0.50 +/- 0.00 (2)", "2.00 +/- 0.00 (1)", "25.0% |"]
     assert rows["| rrt-exploration"].split(" | ")[4:6] == ["1.00 +/- 0.00 (2)", "- (0)"]
+    # cell by cell, under the floor: the oracle tour's 45 s over 9 landmarks, over rrt's 100 s and 120 s a sign
+    ratios = table.split("Time per sign as a ratio to rrt-exploration's in the same cell")[1].splitlines()
+    assert "| floor | 0.05 | 0.04 |" in ratios and "| ours | 0.50 | 0.50 |" in ratios
 
 
 def test_ray_executor_gives_the_local_results(tmp_path):

@@ -371,6 +371,7 @@ def write_report(
                 else "-"
             )
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    lines += ["", *_ratio_table(results, methods, columns, cell_trials)]
     lines += ["", *_summary_table(methods, columns, cell_trials)]
     if planned is not None and planned > len(results):
         lines += ["", f"Measured: {len(results)} of the {planned} planned trials; the other cells are not measured."]
@@ -402,11 +403,6 @@ def _summary_table(methods, columns, cell_trials) -> list[str]:
         "|---|---|---|---|---|---|---|",
     ]
 
-    def time_per_sign(method, cell):
-        times = [r["metrics"]["time_per_sign_s"] for r in cell_trials(method, *cell)]
-        times = [t for t in times if t is not None]
-        return statistics.mean(times) if times else None
-
     for m in methods:
         trials = [r for cell in columns for r in cell_trials(m, *cell)]
         if not trials:
@@ -414,7 +410,10 @@ def _summary_table(methods, columns, cell_trials) -> list[str]:
         metrics = [r["metrics"] for r in trials]
         ratios = []
         for cell in columns:
-            ours, base = time_per_sign(m, cell), time_per_sign(SUMMARY_BASELINE, cell)
+            ours, base = (
+                _cell_time_per_sign(cell_trials(m, *cell)),
+                _cell_time_per_sign(cell_trials(SUMMARY_BASELINE, *cell)),
+            )
             if ours is not None and base:
                 ratios.append(ours / base)
         complete = [
@@ -432,6 +431,49 @@ def _summary_table(methods, columns, cell_trials) -> list[str]:
             f"| {_mean_std([x['false_recognitions'] for x in metrics])} "
             f"| {_mean_std(ratios)} ({len(ratios)}) | {_mean_std(complete)} ({len(complete)}) | {share} |"
         )
+    return lines
+
+
+def _cell_time_per_sign(trials: list[dict[str, Any]]) -> float | None:
+    """Mean time per sign over a cell's trials that recognised any sign."""
+    times = [r["metrics"]["time_per_sign_s"] for r in trials if r["metrics"]["time_per_sign_s"] is not None]
+    return statistics.mean(times) if times else None
+
+
+def _ratio_table(results, methods, columns, cell_trials) -> list[str]:
+    """Time per sign over the baseline's, cell by cell, under the least ratio any method can reach there.
+
+    A method that recognises all n landmarks of a cell stops no sooner than the oracle tour, so its time per
+    sign is at least tour / n: over the baseline's time per sign that is the *floor* of the cell's ratio.
+    Where the floor is above a target ratio, no explorer that finds every landmark meets the target in that
+    cell; it says how much of a missed target is the baseline's luck rather than the method's slowness."""
+    if not any(cell_trials(SUMMARY_BASELINE, *cell) for cell in columns):
+        return []
+    lines = [
+        f"Time per sign as a ratio to {SUMMARY_BASELINE}'s in the same cell (mean over each one's trials); "
+        "floor: the oracle tour's time over the landmarks, over the same baseline figure, the least ratio a "
+        "method that finds every landmark can reach",
+        "",
+        "| method | " + " | ".join(f"{v} start {k}" for v, k in columns) + " |",
+        "|---|" + "---|" * len(columns),
+    ]
+    base = {cell: _cell_time_per_sign(cell_trials(SUMMARY_BASELINE, *cell)) for cell in columns}
+    floor = []
+    for v, k in columns:
+        tours = [r for r in results if r["venue"] == v and r["start"] == k and r.get("oracle") and "metrics" in r]
+        ok = tours and base[(v, k)] and tours[0]["metrics"]["signs_total"]
+        floor.append(
+            f"{tours[0]['oracle']['time_s'] / tours[0]['metrics']['signs_total'] / base[(v, k)]:.2f}" if ok else "-"
+        )
+    lines.append("| floor | " + " | ".join(floor) + " |")
+    for m in methods:
+        if m == SUMMARY_BASELINE:
+            continue
+        cells = []
+        for cell in columns:
+            ours = _cell_time_per_sign(cell_trials(m, *cell))
+            cells.append(f"{ours / base[cell]:.2f}" if ours is not None and base[cell] else "-")
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
     return lines
 
 
