@@ -115,6 +115,40 @@ class OccupancyGrid:
         d = float(np.linalg.norm(world - np.asarray(xy, float)[:2]))
         return (world, d) if d <= radius_m else None
 
+    def walled_in(self, xy, gap_m: float = 1.0) -> bool:
+        """Whether the unknown space round the world point ``xy`` is walled off from the mapped free space.
+
+        On a copy of the grid in cells of ``gap_m`` (a coarse cell holding any occupied cell is a wall, so a
+        gap in a mapped wall narrower than that is closed; one holding a free cell and none occupied is
+        free), the unknown cells 4-connected to ``xy``'s are walled in when none of them borders a free
+        cell. The inside of a shop's block whose facades are mapped is walled in; unexplored space that a
+        frontier leads into is not, nor is a point in free space or on a wall. A point beyond the mapped
+        extent is in the unknown space round it."""
+        from scipy import ndimage
+
+        k = max(1, int(round(gap_m / self.resolution)))
+        rs, cs = self.known_window(2 * k)
+        if rs.stop <= rs.start or cs.stop <= cs.start:
+            return False  # nothing mapped: nothing walls anything in
+        rows, cols = -(-(rs.stop - rs.start) // k) * k, -(-(cs.stop - cs.start) // k) * k
+        lo = np.zeros((rows, cols), np.float32)  # padding: unknown
+        lo[: rs.stop - rs.start, : cs.stop - cs.start] = self.log_odds[rs, cs]
+
+        def blocks(mask: np.ndarray) -> np.ndarray:
+            return mask.reshape(rows // k, k, cols // k, k).any(axis=(1, 3))
+
+        wall = blocks(lo >= self.occupied_above)
+        free = blocks(lo <= self.free_below) & ~wall
+        unknown = ~wall & ~free
+        cell = self.to_cell(np.asarray(xy, float)[:2][None])[0] - (rs.start, cs.start)
+        r = min(max(int(cell[0]) // k, 0), unknown.shape[0] - 1)  # beyond the window: its unknown rim
+        c = min(max(int(cell[1]) // k, 0), unknown.shape[1] - 1)
+        if not unknown[r, c]:
+            return False
+        labels, _ = ndimage.label(unknown)
+        region = labels == labels[r, c]
+        return not bool((ndimage.binary_dilation(region) & free).any())
+
     def toward_free(self, cell, radius_m: float = 0.5) -> np.ndarray | None:
         """World (x, y) direction from ``cell`` (row, col) to the mean of the free cells within ``radius_m``
         (a wall's outward normal, roughly); None when none is free or they balance out."""

@@ -647,6 +647,8 @@ class SignageAgent:
         reach = d + c.subgoal_seen_radius_m
         if any(math.dist(f.xy, g) < reach for f in self.goals.frontiers):
             return g  # an unexplored way may lead nearer to g than that wall
+        if c.place_facade_walled_in and not self.grid.walled_in(g):
+            return g  # g is in unexplored space, not in a block: the way there is not known yet
         return wall
 
     def _bring_back_mispredicted(self, T: Similarity2D, t: float) -> None:
