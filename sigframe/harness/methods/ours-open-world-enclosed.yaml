@@ -1,0 +1,5 @@
+description: "ours-open-world-again whose next landmark g is judged at the facade nearest to its place (control.place_facade_m) only where that place lies in unknown space walled off from the mapped free space, the inside of a block (control.place_facade_walled_in): at procedural-b from start 1, seed 2, -sought's last landmark Bio was placed 7 m from its sign, in a corridor not explored yet, and the wall nearest that place was the top of a dead end 24 m away on the other side of a block; the frontiers leading to Bio's corridor were 30 m from the place, beyond the rule's reach (that wall plus 5 m), so Bio was judged there, retired at 602 s, and found at 961 s by exploring (python benchmarks/map_probe.py examples/open-world/procedural-b.yaml --name Bio --method ours-open-world-sought --seed 2 --start 1 --at 602 --radius 40); measured in docs/open-world-log.md, 'Retired landmarks back at the end of the route, and the walled-in test'"
+paper: beyond the paper (ours-open-world-again with the facade rule kept to places inside a walled-in block)
+extends: ours-open-world-again
+set:
+  - "control.place_facade_walled_in=true"
