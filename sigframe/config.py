@@ -388,8 +388,8 @@ class ControlSection(BaseModel):
     place_facade_walled_in: bool = Field(
         False,
         description="the facade nearest to g stands in for it (control.place_facade_m) only where g lies in "
-        "unknown space walled off from the mapped free space (OccupancyGrid.walled_in, gaps under 1 m closed): "
-        "the inside of a block, not unexplored space that a frontier farther away leads into, where the "
+        "unknown space that no frontier of the planner's leads into (OccupancyGrid.walled_in, gaps under 1 m "
+        "closed): the inside of a block, not unexplored space that a frontier farther away leads into, where the "
         "nearest mapped wall can be the far side of another corridor (beyond the paper; false: only the "
         "frontiers within that wall's distance plus subgoal_seen_radius_m keep g)",
     )

@@ -115,39 +115,59 @@ class OccupancyGrid:
         d = float(np.linalg.norm(world - np.asarray(xy, float)[:2]))
         return (world, d) if d <= radius_m else None
 
-    def walled_in(self, xy, gap_m: float = 1.0) -> bool:
+    def coarse(self, k: int, rows: slice, cols: slice) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
+        """The grid in cells of k x k fine cells over ``rows`` x ``cols`` (fine cell slices, which may reach
+        beyond the grid, where every cell is unknown), widened to multiples of k from cell (0, 0): a coarse
+        cell is a wall where any of its cells is occupied (a gap in a wall narrower than k cells is closed),
+        free where one is free and none occupied, unknown otherwise. Returns the wall and free masks and the
+        fine (row, col) of coarse cell (0, 0)."""
+        r0, c0 = (rows.start // k) * k, (cols.start // k) * k
+        r1, c1 = -(-rows.stop // k) * k, -(-cols.stop // k) * k
+        wall = np.zeros((r1 - r0, c1 - c0), bool)
+        free = np.zeros_like(wall)
+        gr0, gc0 = max(0, r0), max(0, c0)
+        gr1, gc1 = min(self.shape[0], r1), min(self.shape[1], c1)
+        if gr1 > gr0 and gc1 > gc0:
+            window = self.log_odds[gr0:gr1, gc0:gc1]
+            inside = (slice(gr0 - r0, gr1 - r0), slice(gc0 - c0, gc1 - c0))
+            wall[inside], free[inside] = window >= self.occupied_above, window <= self.free_below
+        shape = ((r1 - r0) // k, k, (c1 - c0) // k, k)
+        wall = wall.reshape(shape).any(axis=(1, 3))
+        return wall, free.reshape(shape).any(axis=(1, 3)) & ~wall, (r0, c0)
+
+    def walled_in(self, xy, ways_in=None, gap_m: float = 1.0) -> bool:
         """Whether the unknown space round the world point ``xy`` is walled off from the mapped free space.
 
-        On a copy of the grid in cells of ``gap_m`` (a coarse cell holding any occupied cell is a wall, so a
-        gap in a mapped wall narrower than that is closed; one holding a free cell and none occupied is
-        free), the unknown cells 4-connected to ``xy``'s are walled in when none of them borders a free
-        cell. The inside of a shop's block whose facades are mapped is walled in; unexplored space that a
-        frontier leads into is not, nor is a point in free space or on a wall. A point beyond the mapped
-        extent is in the unknown space round it."""
+        On :meth:`coarse` cells of ``gap_m``, the unknown cells 4-connected to ``xy``'s are walled in when no
+        way leads into them: no free cell borders them or, given ``ways_in`` ((N, 2) world points: the
+        planner's frontiers), none of those lies within two coarse cells of them. A free cell beside unknown
+        is not always a way in: a facade seen along its length but not yet mapped as wall leaves the block
+        behind it bordering free space, and no frontier is made there. The inside of a shop's block whose
+        facades are mapped is walled in; unexplored space that a frontier leads into is not, nor is a point
+        in free space or on a wall. A point beyond the mapped extent is in the unknown space round it."""
         from scipy import ndimage
 
         k = max(1, int(round(gap_m / self.resolution)))
         rs, cs = self.known_window(2 * k)
         if rs.stop <= rs.start or cs.stop <= cs.start:
             return False  # nothing mapped: nothing walls anything in
-        rows, cols = -(-(rs.stop - rs.start) // k) * k, -(-(cs.stop - cs.start) // k) * k
-        lo = np.zeros((rows, cols), np.float32)  # padding: unknown
-        lo[: rs.stop - rs.start, : cs.stop - cs.start] = self.log_odds[rs, cs]
-
-        def blocks(mask: np.ndarray) -> np.ndarray:
-            return mask.reshape(rows // k, k, cols // k, k).any(axis=(1, 3))
-
-        wall = blocks(lo >= self.occupied_above)
-        free = blocks(lo <= self.free_below) & ~wall
+        wall, free, corner = self.coarse(k, rs, cs)
         unknown = ~wall & ~free
-        cell = self.to_cell(np.asarray(xy, float)[:2][None])[0] - (rs.start, cs.start)
-        r = min(max(int(cell[0]) // k, 0), unknown.shape[0] - 1)  # beyond the window: its unknown rim
-        c = min(max(int(cell[1]) // k, 0), unknown.shape[1] - 1)
+
+        def coarse_cells(points) -> np.ndarray:  # clipped: beyond the window is its unknown rim
+            cells = (self.to_cell(np.asarray(points, float).reshape(-1, 2)[:, :2]) - corner) // k
+            return np.clip(cells, 0, np.array(unknown.shape) - 1)
+
+        r, c = coarse_cells(xy)[0]
         if not unknown[r, c]:
             return False
         labels, _ = ndimage.label(unknown)
         region = labels == labels[r, c]
-        return not bool((ndimage.binary_dilation(region) & free).any())
+        if ways_in is None:
+            return not bool((ndimage.binary_dilation(region) & free).any())
+        near = ndimage.binary_dilation(region, np.ones((3, 3), bool), iterations=2)
+        cells = coarse_cells(ways_in)
+        return not bool(near[cells[:, 0], cells[:, 1]].any())
 
     def toward_free(self, cell, radius_m: float = 0.5) -> np.ndarray | None:
         """World (x, y) direction from ``cell`` (row, col) to the mean of the free cells within ``radius_m``

@@ -1376,10 +1376,11 @@ def test_a_place_deep_in_its_block_is_looked_for_at_the_facade_nearest_it_unless
     walled = _bare_agent(venue, route, venue_xy, subgoal_retire_seen=0.6, subgoal_patience_s=None)
     walled.control = facade.control.model_copy(update={"place_facade_walled_in": True})
     walled.parts.mapper, walled.coverage = facade.parts.mapper, facade.coverage
+    walled.goals.frontiers = [Frontier((0.2, 0.0), 20.0), Frontier((49.8, 0.0), 20.0)]
     assert walled._looked_for_at(np.array([20.0, 14.0])) == pytest.approx([20.0, 14.0])
     closed = dataclasses.replace(grid, log_odds=grid.log_odds.copy())
     closed.log_odds[69:132, 49:51] = closed.log_odds[69:132, 550:552] = 3.0  # both ends mapped shut
-    walled.parts.mapper = SimpleNamespace(grid=closed)
+    walled.parts.mapper, walled.goals.frontiers = SimpleNamespace(grid=closed), []
     assert walled._looked_for_at(np.array([20.0, 14.0])) == pytest.approx([20.0, 3.0], abs=0.15)
     # the viewpoints for g's unseen walls face that facade too
     look = _bare_agent(venue, route, venue_xy, subgoal_facade_score=0.4)
@@ -2225,7 +2226,7 @@ def test_the_gym_pays_a_landmark_once_at_its_own_sign():
     }
 
 
-def test_unknown_space_is_walled_in_only_where_no_way_into_it_crosses_no_mapped_wall():
+def test_unknown_space_is_walled_in_only_where_no_way_into_it_crosses_no_mapped_wall_or_no_frontier_leads_in():
     grid = OccupancyGrid.empty((-5, -5, 45, 35), 0.1)
     grid.log_odds[50:301, 50:351] = -2.0  # a hall, x 0..30, y 0..25
     grid.log_odds[100:201, 100:201] = 0.0  # a block in it, x 5..15, y 5..15, its inside unknown
@@ -2240,6 +2241,11 @@ def test_unknown_space_is_walled_in_only_where_no_way_into_it_crosses_no_mapped_
     # the hall's east side (x = 30) is not mapped yet: the space beyond it is unexplored, a frontier leads in
     assert not grid.walled_in((38.0, 10.0))
     assert not grid.walled_in((100.0, 100.0))  # beyond the mapped extent: that same unknown space
+    # counting only the planner's frontiers as ways in: one on the east side opens what is beyond it, not the
+    # block; with none there (a side seen along its length, not yet mapped as wall) the space beyond is closed
+    assert not grid.walled_in((38.0, 10.0), [(29.5, 10.0)])
+    assert grid.walled_in((10.0, 10.0), [(29.5, 10.0)])
+    assert grid.walled_in((38.0, 10.0), [])
     grid.log_odds[49:302, 350:352] = 3.0  # the east side mapped: the hall is closed, what is beyond walled in
     assert grid.walled_in((38.0, 10.0))
     # a gap in the block's wall narrower than a coarse cell is closed, a door of 3 m opens the block
@@ -2247,4 +2253,6 @@ def test_unknown_space_is_walled_in_only_where_no_way_into_it_crosses_no_mapped_
     assert grid.walled_in((10.0, 10.0))
     grid.log_odds[99:101, 130:160] = -2.0
     assert not grid.walled_in((10.0, 10.0))
+    assert not grid.walled_in((10.0, 10.0), [(29.5, 10.0), (9.5, 4.5)])  # a frontier at the door
+    assert grid.walled_in((10.0, 10.0), [(29.5, 10.0)])
     assert grid.walled_in((10.0, 10.0), gap_m=4.0)  # unless the gaps closed are wider

@@ -112,22 +112,18 @@ class GeodesicProgress:
 def _coarse_walls(
     grid: OccupancyGrid, k: int, box: tuple[float, float, float, float]
 ) -> tuple[np.ndarray, tuple[float, float]]:
-    """Coarse cells of k x k fine cells over the world ``box``: True where any fine cell is occupied.
-
-    Outside the grid every cell is unknown, so open. Returns the mask and its origin (world x, y)."""
+    """Coarse cells of k x k fine cells over the world ``box``: True where any fine cell is occupied
+    (OccupancyGrid.coarse; outside the grid every cell is unknown, so open). Returns the mask and its origin
+    (world x, y)."""
     x0, y0, x1, y1 = box
-    c0 = int(math.floor((x0 - grid.origin[0]) / grid.resolution / k)) * k
-    r0 = int(math.floor((y0 - grid.origin[1]) / grid.resolution / k)) * k
-    cols = int(math.ceil((x1 - grid.origin[0]) / grid.resolution / k)) * k - c0
-    rows = int(math.ceil((y1 - grid.origin[1]) / grid.resolution / k)) * k - r0
-    occupied = np.zeros((rows, cols), bool)
-    gr0, gc0 = max(0, r0), max(0, c0)
-    gr1, gc1 = min(grid.shape[0], r0 + rows), min(grid.shape[1], c0 + cols)
-    if gr1 > gr0 and gc1 > gc0:
-        occupied[gr0 - r0 : gr1 - r0, gc0 - c0 : gc1 - c0] = grid.log_odds[gr0:gr1, gc0:gc1] >= grid.occupied_above
-    coarse = occupied.reshape(rows // k, k, cols // k, k).any(axis=(1, 3))
-    origin = (grid.origin[0] + c0 * grid.resolution, grid.origin[1] + r0 * grid.resolution)
-    return coarse, origin
+    cols = slice(
+        math.floor((x0 - grid.origin[0]) / grid.resolution), math.ceil((x1 - grid.origin[0]) / grid.resolution)
+    )
+    rows = slice(
+        math.floor((y0 - grid.origin[1]) / grid.resolution), math.ceil((y1 - grid.origin[1]) / grid.resolution)
+    )
+    walls, _, (r0, c0) = grid.coarse(k, rows, cols)
+    return walls, (grid.origin[0] + c0 * grid.resolution, grid.origin[1] + r0 * grid.resolution)
 
 
 def _wavefront(costs: np.ndarray, source: tuple[int, int]) -> np.ndarray:

@@ -647,8 +647,8 @@ class SignageAgent:
         reach = d + c.subgoal_seen_radius_m
         if any(math.dist(f.xy, g) < reach for f in self.goals.frontiers):
             return g  # an unexplored way may lead nearer to g than that wall
-        if c.place_facade_walled_in and not self.grid.walled_in(g):
-            return g  # g is in unexplored space, not in a block: the way there is not known yet
+        if c.place_facade_walled_in and not self.grid.walled_in(g, [f.xy for f in self.goals.frontiers]):
+            return g  # a frontier leads into the unknown space g is in: not a block, the way there not known yet
         return wall
 
     def _bring_back_mispredicted(self, T: Similarity2D, t: float) -> None:
