@@ -48,7 +48,7 @@ paper-caserne: $(STAMP)
 	$(BIN)/sigframe run examples/explore-caserne.yaml --out $(OUT)/paper/caserne
 
 # The open-world suite (examples/open-world/): the venue map shows some shops of a mall full of others.
-# 43 methods x 7 venues x 2 start points x 3 seeds = 1806 episodes: hours on 2 cores; resumable, or on Ray
+# 44 methods x 7 venues x 2 start points x 3 seeds = 1848 episodes: hours on 2 cores; resumable, or on Ray
 # (add --executor ray --address ADDR). `make open-world-report` reports the trials finished so far, runs none.
 SUITE := $(BIN)/sigframe bench explore examples/open-world/*.yaml --out $(OUT)/open-world --starts 2 --trials 3 \
 	--method ours --method rrt-exploration --method nearest-frontier --method ours-open-world \
@@ -57,7 +57,7 @@ SUITE := $(BIN)/sigframe bench explore examples/open-world/*.yaml --out $(OUT)/o
 	--method ours-open-world-paths --method ours-open-world-surplus --method ours-open-world-escape \
 	--method ours-open-world-lookout --method ours-open-world-reroute --method ours-open-world-calibrated \
 	--method ours-open-world-rectified --method ours-open-world-ranged --method ours-open-world-whole \
-	--method ours-open-world-apart --method ours-open-world-onward --method ours-open-world-widen --method ours-open-world-retrace --method ours-open-world-budget --method ours-open-world-centred --method ours-open-world-bend --method ours-open-world-fov --method ours-open-world-disagree --method ours-open-world-confirm --method ours-open-world-unfound --method ours-open-world-nearby --method ours-open-world-search --method ours-open-world-sought --method ours-open-world-sought-fov --method ours-open-world-sought-beta3 --method ours-open-world-sought-beta15 --method ours-open-world-from-robot --method ours-open-world-again --method ours-open-world-enclosed --method ours-open-world-beta3 --method ours-open-world-beta15 --method rrt-open-world \
+	--method ours-open-world-apart --method ours-open-world-onward --method ours-open-world-widen --method ours-open-world-retrace --method ours-open-world-budget --method ours-open-world-centred --method ours-open-world-bend --method ours-open-world-fov --method ours-open-world-disagree --method ours-open-world-confirm --method ours-open-world-unfound --method ours-open-world-nearby --method ours-open-world-search --method ours-open-world-sought --method ours-open-world-sought-fov --method ours-open-world-sought-beta3 --method ours-open-world-sought-beta15 --method ours-open-world-from-robot --method ours-open-world-again --method ours-open-world-enclosed --method ours-open-world-approach --method ours-open-world-beta3 --method ours-open-world-beta15 --method rrt-open-world \
 	--method rrt-open-world-walls \
 	--title "Open-world suite" --report $(OUT)/open-world/report
 open-world-suite: $(STAMP)

@@ -420,6 +420,14 @@ class ControlSection(BaseModel):
         description="run.subgoal_search_sigmas: an unseen stretch of wall shorter than this (m of wall cells, "
         "connected) is a gap between seen ones, not a side still to look at",
     )
+    subgoal_budget_spares_approach: bool = Field(
+        False,
+        description="run.subgoal_budget_factor's time for g does not run out while the robot's goal is a "
+        "viewpoint facing a wall where g's sign is looked for (within its seen radius plus "
+        "run.viewpoint_distance_m), up to twice that time: a budget spent mostly before those walls were mapped "
+        "otherwise passes g over metres short of the viewpoint that would read it (beyond the paper; false: "
+        "the budget is kept wherever the robot is)",
+    )
     subgoal_budget_min_s: float = Field(
         120.0, gt=0, le=86400, description="the least time run.subgoal_budget_factor gives a next landmark"
     )

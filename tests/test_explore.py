@@ -948,7 +948,8 @@ def _bare_agent(venue, route, venue_xy, **run):
     agent.goals = SimpleNamespace(visited=set(), frontiers_detected=-1, frontiers=[])
     agent.place_viewpoint_id = {lm.id: -1 - k for k, lm in enumerate(venue.landmarks)}
     agent.subgoal, agent.next_id = None, None
-    agent.timed_out, agent._g_since, agent._route_pick = [], None, None
+    agent.timed_out, agent._g_since, agent._route_pick, agent._spared = [], None, None, set()
+    agent.goals.goal = None
     agent.robot = SimpleNamespace(v_max=0.8)
     return agent
 
@@ -1047,6 +1048,41 @@ def test_a_next_landmark_that_holds_the_pull_too_long_is_passed_over_and_comes_b
     _subgoal(near, "L1", {"L0", "L1"}, T, close, 221.0)
     assert near.timed_out == [(221.0, "shop2")]
     assert _subgoal(near, "L1", {"L0", "L1"}, T, close, 222.0) == pytest.approx([30.0, 0.0])
+
+
+def test_a_next_landmarks_time_is_held_while_the_robot_drives_to_look_at_its_walls_up_to_twice_that_time():
+    """procedural-b (ours-open-world-sought, start 0, seed 1): 潮梨仔 was passed over on time with the robot 10 m
+    from the viewpoint facing its sign's facade. With control.subgoal_budget_spares_approach its time does not
+    run out while the robot's goal is a viewpoint on g's walls, up to twice that time; a frontier near g or a
+    viewpoint elsewhere do not hold it."""
+    from sigframe.types import Goal
+
+    venue, route, venue_xy = _line_venue()  # L2 predicted at (20, 0) under T
+    T, far = Similarity2D(0.1, 0.0, (0.0, 0.0)), Pose2D(-60.0, 0.0, 0.0)  # 80 m away: 300 s of budget
+    passed_at = {}
+    goals = {
+        "g's wall": Goal((17.0, 0.0), 0.0, "viewpoint", 1.0, -7),
+        "elsewhere": Goal((60.0, 0.0), 0.0, "viewpoint", 1.0, 12),
+        "frontier": Goal((17.0, 0.0), None, "frontier", 1.0),
+    }
+    for spares in (False, True):
+        for what, goal in goals.items():
+            agent = _bare_agent(venue, route, venue_xy, subgoal_patience_s=None, subgoal_budget_factor=3.0)
+            agent.control = agent.control.model_copy(update={"subgoal_budget_spares_approach": spares})
+            agent.goals.goal = goal
+            t = 100.0
+            while not agent.timed_out:
+                assert _subgoal(agent, "L1", {"L0", "L1"}, T, far, t) is not None
+                t += 1.0
+            passed_at[spares, what] = agent.timed_out[0][0]
+    assert passed_at == {
+        (False, "g's wall"): 401.0,
+        (False, "elsewhere"): 401.0,
+        (False, "frontier"): 401.0,
+        (True, "g's wall"): 701.0,  # held, but not past twice its 300 s
+        (True, "elsewhere"): 401.0,
+        (True, "frontier"): 401.0,
+    }
 
 
 def test_a_loosely_placed_next_landmark_is_given_the_time_to_search_where_it_may_be():

@@ -130,6 +130,7 @@ class SignageAgent:
         # t, name of each landmark passed over by run.subgoal_budget_factor
         self.timed_out: list[tuple[float, str]] = []
         self._g_since: tuple[str, float, float] | None = None  # g's landmark, since when, how far it was then (m)
+        self._spared: set[str] = set()  # landmarks whose time ran out on the way to look at their walls
         self.coverage = CameraCoverage(control.read_range_m, max_incidence_deg=control.read_max_incidence_deg)
         self._facades: tuple[float, list[Viewpoint]] = (-math.inf, [])  # when made, and the facade viewpoints
         self._search: tuple[float, str | None, np.ndarray | None] = (-math.inf, None, None)  # when, for whom, where
@@ -527,7 +528,7 @@ class SignageAgent:
                 log.info("t=%.1f passing over landmark %s: not recognised near its predicted place", t, nxt)
                 self._passed[nxt] = None
                 self._near_since.pop(nxt)
-        if nxt not in self._passed and self._over_budget(t):
+        if nxt not in self._passed and self._over_budget(t, g):
             log.info("t=%.1f passing over landmark %s: not recognised in the time given to it", t, nxt)
             self._passed[nxt] = None
             self.timed_out.append((t, self.venue.landmark(nxt).name))
@@ -583,16 +584,36 @@ class SignageAgent:
         d = np.linalg.norm(candidates - g, axis=1)
         return candidates[int(np.argmin(d))] if d.min() <= reach else g
 
-    def _over_budget(self, t: float) -> bool:
-        """g has pulled the robot longer than run.subgoal_budget_factor allows (see _subgoal)."""
+    def _over_budget(self, t: float, g: np.ndarray) -> bool:
+        """g has pulled the robot longer than run.subgoal_budget_factor allows (see _subgoal); with
+        control.subgoal_budget_spares_approach, not while the robot drives to a viewpoint on g's walls, up to
+        twice that time."""
         factor = self.run.subgoal_budget_factor
         if factor is None or self._g_since is None:
             return False
-        _, since, distance = self._g_since
+        lid, since, distance = self._g_since
         sigmas = self.run.subgoal_budget_search_sigmas
         if sigmas is not None and self.subgoal_std is not None:
             distance += sigmas * self.subgoal_std
-        return t - since > max(self.control.subgoal_budget_min_s, factor * distance / self.robot.v_max)
+        budget = max(self.control.subgoal_budget_min_s, factor * distance / self.robot.v_max)
+        if t - since <= budget:
+            return False
+        if self.control.subgoal_budget_spares_approach and t - since <= 2 * budget and self._approaching(g):
+            if lid not in self._spared:
+                log.info("t=%.1f landmark %s's time is up, held while the robot drives to look at its walls", t, lid)
+                self._spared.add(lid)
+            return False
+        return True
+
+    def _approaching(self, g: np.ndarray) -> bool:
+        """The robot's goal is a viewpoint within reach of a wall where g's sign is looked for: round g's place,
+        or round where it is searched for (the places g's own viewpoints face, _facade_viewpoints)."""
+        goal = self.goals.goal
+        if goal is None or goal.kind != "viewpoint":
+            return False
+        reach = self._radius(self.next_id) + self.run.viewpoint_distance_m
+        places = [g] if self.subgoal is None else [g, self.subgoal]
+        return any(math.dist(goal.xy, self._looked_for_at(p)) <= reach for p in places)
 
     def _radius(self, lid: str | None) -> float:
         """How far round its predicted place landmark ``lid``'s walls are looked at (m)."""
