@@ -154,11 +154,10 @@ class OccupancyGrid:
         wall, free, corner = self.coarse(k, rs, cs)
         unknown = ~wall & ~free
 
-        def coarse_cells(points) -> np.ndarray:  # clipped: beyond the window is its unknown rim
-            cells = (self.to_cell(np.asarray(points, float).reshape(-1, 2)[:, :2]) - corner) // k
-            return np.clip(cells, 0, np.array(unknown.shape) - 1)
+        def coarse_cells(points: np.ndarray) -> np.ndarray:  # clipped: beyond the window is its unknown rim
+            return np.clip((self.to_cell(points) - corner) // k, 0, np.array(unknown.shape) - 1)
 
-        r, c = coarse_cells(xy)[0]
+        r, c = coarse_cells(np.asarray(xy, float)[:2][None])[0]
         if not unknown[r, c]:
             return False
         labels, _ = ndimage.label(unknown)
@@ -166,7 +165,7 @@ class OccupancyGrid:
         if ways_in is None:
             return not bool((ndimage.binary_dilation(region) & free).any())
         near = ndimage.binary_dilation(region, np.ones((3, 3), bool), iterations=2)
-        cells = coarse_cells(ways_in)
+        cells = coarse_cells(np.asarray(ways_in, float).reshape(-1, 2))
         return not bool(near[cells[:, 0], cells[:, 1]].any())
 
     def toward_free(self, cell, radius_m: float = 0.5) -> np.ndarray | None:
