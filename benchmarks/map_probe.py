@@ -6,7 +6,8 @@
 Runs the episode (runs are deterministic by seed) up to the last ``--at`` time and draws, at each, the
 robot's occupancy grid within ``--radius`` of the landmark's true sign: the trajectory so far (odometry), the
 frontiers and viewpoints of that replanning, the next landmark g of Eq. 3 with its standard deviation and
-the place its sign is looked for at (``SignageAgent._looked_for_at``), and the true sign (green star, from
+the place its sign is looked for at (``SignageAgent._looked_for_at``) with the unknown space g lies in
+(``OccupancyGrid.unknown_region``, shaded: whether it is walled in), and the true sign (green star, from
 the world's truth: this is a scoring view, not the agent's). It is how a landmark passed over on time is
 traced to where the search went: a g deep in a big shop's block whose sign faces another side, a frontier
 that would have led there left for one that led nowhere.
@@ -77,6 +78,7 @@ class MapProbe:
             ax.plot(*g, "P", color="#ff7f0e", ms=12, label=f"g: {next_name} (std {std:.1f} m)")
             ax.add_patch(plt.Circle(tuple(g), std, fill=False, color="#ff7f0e", lw=1.2))
             ax.plot(*agent._looked_for_at(g), "x", color="#ff7f0e", ms=12, mew=2, label="its sign looked for at")
+            self._draw_region(ax, grid, g, agent.control.place_facade_walled_in, agent.goals.frontiers)
         ax.plot(signs[:, 0], signs[:, 1], "*", color="#2ca02c", ms=16, label=f"{self.name}'s sign (truth)")
         ax.set_xlim(extent[:2])
         ax.set_ylim(extent[2:])
@@ -89,6 +91,26 @@ class MapProbe:
         fig.savefig(png)
         plt.close(fig)
         return png
+
+    @staticmethod
+    def _draw_region(ax, grid, g: np.ndarray, walled_in_rule: bool, frontiers) -> None:
+        """Shade the unknown space g lies in (OccupancyGrid.unknown_region, what walled_in judges) and say
+        whether it is walled in with the planner's frontiers as the ways in."""
+        from matplotlib.patches import Patch
+
+        found = grid.unknown_region(g)
+        if found is None:
+            return
+        region, _, (r0, c0), k = found
+        side = k * grid.resolution
+        x0, y0 = grid.origin[0] + c0 * grid.resolution, grid.origin[1] + r0 * grid.resolution
+        extent = (x0, x0 + region.shape[1] * side, y0, y0 + region.shape[0] * side)
+        shade = np.ma.masked_where(~region, np.ones(region.shape))
+        ax.imshow(shade, cmap="autumn", alpha=0.25, origin="lower", extent=extent, interpolation="nearest")
+        walled = grid.walled_in(g, [f.xy for f in frontiers])
+        rule = "" if walled_in_rule else "; rule off"
+        label = f"unknown space round g: {'walled in' if walled else 'a frontier leads in'}{rule}"
+        ax.add_artist(ax.legend(handles=[Patch(color="#ff7f0e", alpha=0.25, label=label)], loc="lower left"))
 
 
 def probe(argv: list[str] | None = None) -> list[Path]:

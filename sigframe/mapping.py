@@ -135,37 +135,47 @@ class OccupancyGrid:
         wall = wall.reshape(shape).any(axis=(1, 3))
         return wall, free.reshape(shape).any(axis=(1, 3)) & ~wall, (r0, c0)
 
-    def walled_in(self, xy, ways_in=None, gap_m: float = 1.0) -> bool:
-        """Whether the unknown space round the world point ``xy`` is walled off from the mapped free space.
-
-        On :meth:`coarse` cells of ``gap_m``, the unknown cells 4-connected to ``xy``'s are walled in when no
-        way leads into them: no free cell borders them or, given ``ways_in`` ((N, 2) world points: the
-        planner's frontiers), none of those lies within two coarse cells of them. A free cell beside unknown
-        is not always a way in: a facade seen along its length but not yet mapped as wall leaves the block
-        behind it bordering free space, and no frontier is made there. The inside of a shop's block whose
-        facades are mapped is walled in; unexplored space that a frontier leads into is not, nor is a point
-        in free space or on a wall. A point beyond the mapped extent is in the unknown space round it."""
+    def unknown_region(self, xy, gap_m: float = 1.0) -> tuple[np.ndarray, np.ndarray, tuple[int, int], int] | None:
+        """The unknown space round the world point ``xy``: on :meth:`coarse` cells of ``gap_m`` over the known
+        window, the unknown cells 4-connected to ``xy``'s (a point beyond the window is in its unknown rim).
+        Returns that region's mask, the free mask, the fine (row, col) of coarse cell (0, 0) and the cells per
+        side k; None when nothing is mapped or ``xy``'s coarse cell is free or a wall."""
         from scipy import ndimage
 
         k = max(1, int(round(gap_m / self.resolution)))
         rs, cs = self.known_window(2 * k)
         if rs.stop <= rs.start or cs.stop <= cs.start:
-            return False  # nothing mapped: nothing walls anything in
+            return None
         wall, free, corner = self.coarse(k, rs, cs)
         unknown = ~wall & ~free
-
-        def coarse_cells(points: np.ndarray) -> np.ndarray:  # clipped: beyond the window is its unknown rim
-            return np.clip((self.to_cell(points) - corner) // k, 0, np.array(unknown.shape) - 1)
-
-        r, c = coarse_cells(np.asarray(xy, float)[:2][None])[0]
+        r, c = self._coarse_cells(np.asarray(xy, float)[:2][None], corner, k, unknown.shape)[0]
         if not unknown[r, c]:
-            return False
+            return None
         labels, _ = ndimage.label(unknown)
-        region = labels == labels[r, c]
+        return labels == labels[r, c], free, corner, k
+
+    def _coarse_cells(self, points: np.ndarray, corner: tuple[int, int], k: int, shape) -> np.ndarray:
+        """(N, 2) world points -> (row, col) of their coarse cells, clipped to ``shape`` (beyond is its rim)."""
+        return np.clip((self.to_cell(points) - corner) // k, 0, np.array(shape) - 1)
+
+    def walled_in(self, xy, ways_in=None, gap_m: float = 1.0) -> bool:
+        """Whether the unknown space round the world point ``xy`` (:meth:`unknown_region`) is walled off from
+        the mapped free space: no way leads into it, that is no free cell borders it or, given ``ways_in``
+        ((N, 2) world points: the planner's frontiers), none of those lies within two coarse cells of it. A
+        free cell beside unknown is not always a way in: a facade seen along its length but not yet mapped as
+        wall leaves the block behind it bordering free space, and no frontier is made there. The inside of a
+        shop's block whose facades are mapped is walled in; unexplored space that a frontier leads into is
+        not, nor is a point in free space or on a wall, nor anything where nothing is mapped."""
+        from scipy import ndimage
+
+        found = self.unknown_region(xy, gap_m)
+        if found is None:
+            return False
+        region, free, corner, k = found
         if ways_in is None:
             return not bool((ndimage.binary_dilation(region) & free).any())
         near = ndimage.binary_dilation(region, np.ones((3, 3), bool), iterations=2)
-        cells = coarse_cells(np.asarray(ways_in, float).reshape(-1, 2))
+        cells = self._coarse_cells(np.asarray(ways_in, float).reshape(-1, 2), corner, k, region.shape)
         return not bool(near[cells[:, 0], cells[:, 1]].any())
 
     def toward_free(self, cell, radius_m: float = 0.5) -> np.ndarray | None:

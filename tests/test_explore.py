@@ -2272,6 +2272,9 @@ def test_unknown_space_is_walled_in_only_where_no_way_into_it_crosses_no_mapped_
         grid.log_odds[rows, cols] = 3.0  # and along y
     grid.log_odds[49:51, 49:352] = grid.log_odds[300:302, 49:352] = grid.log_odds[49:302, 49:51] = 3.0
     assert grid.walled_in((10.0, 10.0))  # the block's inside: every side mapped
+    region, _, _, k = grid.unknown_region((10.0, 10.0))  # what is judged: the block's inside, in 1 m cells
+    assert k == 10 and 64 <= region.sum() <= 100
+    assert grid.unknown_region((20.0, 10.0)) is None  # free space: no unknown space round it
     assert not grid.walled_in((20.0, 10.0))  # free space
     assert not grid.walled_in((10.0, 5.0))  # on a wall
     # the hall's east side (x = 30) is not mapped yet: the space beyond it is unexplored, a frontier leads in
