@@ -7,6 +7,7 @@ unknown (-1). World (x, y) metres <-> cell (row, col): row = (y - y0) / res.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,24 +117,33 @@ class OccupancyGrid:
         return (world, d) if d <= radius_m else None
 
     def coarse(self, k: int, rows: slice, cols: slice) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
-        """The grid in cells of k x k fine cells over ``rows`` x ``cols`` (fine cell slices, which may reach
-        beyond the grid, where every cell is unknown), widened to multiples of k from cell (0, 0): a coarse
-        cell is a wall where any of its cells is occupied (a gap in a wall narrower than k cells is closed),
-        free where one is free and none occupied, unknown otherwise. Returns the wall and free masks and the
+        """The grid in cells of k x k fine cells over ``rows`` x ``cols`` (:meth:`coarse_walls`): a coarse cell
+        is a wall where any of its cells is occupied, free where one is free and none occupied, unknown
+        otherwise. Returns the wall and free masks and the fine (row, col) of coarse cell (0, 0)."""
+        wall, corner = self.coarse_walls(k, rows, cols)
+        free, _ = self._coarse_any(lambda lo: lo <= self.free_below, k, rows, cols)
+        return wall, free & ~wall, corner
+
+    def coarse_walls(self, k: int, rows: slice, cols: slice) -> tuple[np.ndarray, tuple[int, int]]:
+        """Cells of k x k fine cells over ``rows`` x ``cols`` (fine cell slices, which may reach beyond the grid,
+        where every cell is unknown), widened to multiples of k from cell (0, 0): True where any of a coarse
+        cell's cells is occupied, so a gap in a wall narrower than k cells is closed. Returns the mask and the
         fine (row, col) of coarse cell (0, 0)."""
+        return self._coarse_any(lambda lo: lo >= self.occupied_above, k, rows, cols)
+
+    def _coarse_any(
+        self, test: Callable[[np.ndarray], np.ndarray], k: int, rows: slice, cols: slice
+    ) -> tuple[np.ndarray, tuple[int, int]]:
+        """Whether ``test`` of the log-odds holds for any cell of each k x k coarse cell over ``rows`` x ``cols``
+        (beyond the grid: for none), and the fine (row, col) of coarse cell (0, 0)."""
         r0, c0 = (rows.start // k) * k, (cols.start // k) * k
         r1, c1 = -(-rows.stop // k) * k, -(-cols.stop // k) * k
-        wall = np.zeros((r1 - r0, c1 - c0), bool)
-        free = np.zeros_like(wall)
+        out = np.zeros((r1 - r0, c1 - c0), bool)
         gr0, gc0 = max(0, r0), max(0, c0)
         gr1, gc1 = min(self.shape[0], r1), min(self.shape[1], c1)
         if gr1 > gr0 and gc1 > gc0:
-            window = self.log_odds[gr0:gr1, gc0:gc1]
-            inside = (slice(gr0 - r0, gr1 - r0), slice(gc0 - c0, gc1 - c0))
-            wall[inside], free[inside] = window >= self.occupied_above, window <= self.free_below
-        shape = ((r1 - r0) // k, k, (c1 - c0) // k, k)
-        wall = wall.reshape(shape).any(axis=(1, 3))
-        return wall, free.reshape(shape).any(axis=(1, 3)) & ~wall, (r0, c0)
+            out[gr0 - r0 : gr1 - r0, gc0 - c0 : gc1 - c0] = test(self.log_odds[gr0:gr1, gc0:gc1])
+        return out.reshape((r1 - r0) // k, k, (c1 - c0) // k, k).any(axis=(1, 3)), (r0, c0)
 
     def unknown_region(self, xy, gap_m: float = 1.0) -> tuple[np.ndarray, np.ndarray, tuple[int, int], int] | None:
         """The unknown space round the world point ``xy``: on :meth:`coarse` cells of ``gap_m`` over the known

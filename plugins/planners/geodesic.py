@@ -113,7 +113,7 @@ def _coarse_walls(
     grid: OccupancyGrid, k: int, box: tuple[float, float, float, float]
 ) -> tuple[np.ndarray, tuple[float, float]]:
     """Coarse cells of k x k fine cells over the world ``box``: True where any fine cell is occupied
-    (OccupancyGrid.coarse; outside the grid every cell is unknown, so open). Returns the mask and its origin
+    (OccupancyGrid.coarse_walls; outside the grid every cell is unknown, so open). Returns the mask and its origin
     (world x, y)."""
     x0, y0, x1, y1 = box
     cols = slice(
@@ -122,7 +122,7 @@ def _coarse_walls(
     rows = slice(
         math.floor((y0 - grid.origin[1]) / grid.resolution), math.ceil((y1 - grid.origin[1]) / grid.resolution)
     )
-    walls, _, (r0, c0) = grid.coarse(k, rows, cols)
+    walls, (r0, c0) = grid.coarse_walls(k, rows, cols)
     return walls, (grid.origin[0] + c0 * grid.resolution, grid.origin[1] + r0 * grid.resolution)
 
 
